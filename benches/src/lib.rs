@@ -1,0 +1,1 @@
+//! Shared input streams for the Archytas benchmarks.

@@ -1,0 +1,3 @@
+//! The seed's scalar and 6-state Kalman filters on a general linear Kalman core, with an RTS smoother.
+
+#![no_std]
