@@ -44,7 +44,12 @@ macro_rules! impl_approx {
 
 impl_approx!(Vector3, |s| [s.x, s.y, s.z]);
 impl_approx!(Quaternion, |s| [s.w, s.x, s.y, s.z]);
-impl_approx!(UnitQuaternion, |s| [s.quaternion().w, s.quaternion().x, s.quaternion().y, s.quaternion().z]);
+impl_approx!(UnitQuaternion, |s| [
+    s.quaternion().w,
+    s.quaternion().x,
+    s.quaternion().y,
+    s.quaternion().z
+]);
 impl_approx!(EulerAngles, |s| [s.roll, s.pitch, s.yaw]);
 impl_approx!(Matrix3, |s| [
     s.m[0][0], s.m[0][1], s.m[0][2], s.m[1][0], s.m[1][1], s.m[1][2], s.m[2][0], s.m[2][1], s.m[2][2]
@@ -53,7 +58,7 @@ impl_approx!(Matrix3, |s| [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use approx::{assert_abs_diff_eq, assert_relative_eq, assert_ulps_eq, assert_abs_diff_ne};
+    use approx::{assert_abs_diff_eq, assert_abs_diff_ne, assert_relative_eq, assert_ulps_eq};
 
     #[test]
     fn traits_compare_component_wise() {
@@ -63,7 +68,11 @@ mod tests {
         assert_relative_eq!(Matrix3::<f32>::identity(), Matrix3::identity());
         assert_ulps_eq!(Quaternion::new(1.0_f32, 0.0, 0.0, 0.0), Quaternion::identity());
         assert_abs_diff_eq!(UnitQuaternion::<f64>::identity(), UnitQuaternion::identity());
-        assert_abs_diff_eq!(EulerAngles::new(0.1_f64, 0.2, 0.3), EulerAngles::new(0.1, 0.2, 0.3 + 1e-10), epsilon = 1e-9);
+        assert_abs_diff_eq!(
+            EulerAngles::new(0.1_f64, 0.2, 0.3),
+            EulerAngles::new(0.1, 0.2, 0.3 + 1e-10),
+            epsilon = 1e-9
+        );
         let mut m = Matrix3::<f64>::identity();
         m.m[2][1] = 1e-3;
         assert_abs_diff_ne!(m, Matrix3::identity(), epsilon = 1e-6);

@@ -84,10 +84,19 @@ mod tests {
 
     #[test]
     fn undefined_heading_is_none() {
-        assert_eq!(tilt_compensated_heading(Vector3::new(0.0_f64, 0.0, 1.0), 0.0, 0.0), None);
+        assert_eq!(
+            tilt_compensated_heading(Vector3::new(0.0_f64, 0.0, 1.0), 0.0, 0.0),
+            None
+        );
         assert_eq!(tilt_compensated_heading(Vector3::<f32>::zeros(), 0.0, 0.0), None);
-        assert_eq!(tilt_compensated_heading(Vector3::new(f32::NAN, 0.0, 1.0), 0.0, 0.0), None);
-        assert_eq!(tilt_compensated_heading(Vector3::new(1.0, 0.0, 0.0), f64::INFINITY, 0.0), None);
+        assert_eq!(
+            tilt_compensated_heading(Vector3::new(f32::NAN, 0.0, 1.0), 0.0, 0.0),
+            None
+        );
+        assert_eq!(
+            tilt_compensated_heading(Vector3::new(1.0, 0.0, 0.0), f64::INFINITY, 0.0),
+            None
+        );
     }
 
     #[test]

@@ -196,6 +196,9 @@ mod tests {
             clamp_gyro(Vector3::new(40.0_f64, -1.0, 0.0), 35.0),
             Some((Vector3::new(35.0, -1.0, 0.0), true))
         );
-        assert_eq!(clamp_gyro(Vector3::new(1.0_f64, -1.0, 0.0), 35.0), Some((Vector3::new(1.0, -1.0, 0.0), false)));
+        assert_eq!(
+            clamp_gyro(Vector3::new(1.0_f64, -1.0, 0.0), 35.0),
+            Some((Vector3::new(1.0, -1.0, 0.0), false))
+        );
     }
 }

@@ -79,7 +79,11 @@ impl<T: Real> EulerAngles<T> {
 
     /// θ = ±90°: only yaw − roll (θ > 0) or yaw + roll (θ < 0) is observable. Roll is set to 0.
     fn gimbal_lock(sin_pitch: T, r01: T, r11: T) -> Self {
-        let pitch = if sin_pitch > T::ZERO { T::FRAC_PI_2 } else { -T::FRAC_PI_2 };
+        let pitch = if sin_pitch > T::ZERO {
+            T::FRAC_PI_2
+        } else {
+            -T::FRAC_PI_2
+        };
         Self::new(T::ZERO, pitch, (-r01).atan2(r11))
     }
 
@@ -215,7 +219,11 @@ mod tests {
         let e = EulerAngles::from_degrees(-120.0_f64, 35.0, 170.0);
         let from_q = EulerAngles::from_quaternion(&e.to_quaternion());
         let from_r = EulerAngles::from_rotation_matrix(&e.to_rotation_matrix());
-        for (a, b) in [(from_q.roll, from_r.roll), (from_q.pitch, from_r.pitch), (from_q.yaw, from_r.yaw)] {
+        for (a, b) in [
+            (from_q.roll, from_r.roll),
+            (from_q.pitch, from_r.pitch),
+            (from_q.yaw, from_r.yaw),
+        ] {
             assert!(close(a, b, 1e-12));
         }
         let r1 = e.to_quaternion().to_rotation_matrix();
@@ -262,7 +270,10 @@ mod tests {
     #[test]
     fn body_rate_inverse_reports_singularity() {
         let att = EulerAngles::new(0.3, FRAC_PI_2, 0.0);
-        assert_eq!(att.euler_rates_from_body_rates(Vector3::new(0.1, 0.2, 0.3)), Err(GimbalLock));
+        assert_eq!(
+            att.euler_rates_from_body_rates(Vector3::new(0.1, 0.2, 0.3)),
+            Err(GimbalLock)
+        );
         let nan = EulerAngles::new(0.0, f64::NAN, 0.0);
         assert_eq!(nan.euler_rates_from_body_rates(Vector3::x_axis()), Err(GimbalLock));
     }

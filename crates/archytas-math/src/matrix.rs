@@ -59,11 +59,7 @@ impl<T: Real> Matrix3<T> {
     /// The skew-symmetric (cross-product) matrix `[v]ₓ`, with `[v]ₓ · u = v × u`.
     #[inline]
     pub fn skew(v: Vector3<T>) -> Self {
-        Self::from_rows_array([
-            [T::ZERO, -v.z, v.y],
-            [v.z, T::ZERO, -v.x],
-            [-v.y, v.x, T::ZERO],
-        ])
+        Self::from_rows_array([[T::ZERO, -v.z, v.y], [v.z, T::ZERO, -v.x], [-v.y, v.x, T::ZERO]])
     }
     /// Row `i` (0, 1 or 2; larger indices give row 2).
     #[inline]

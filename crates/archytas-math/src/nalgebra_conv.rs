@@ -17,7 +17,9 @@ impl<T: Real + na::Scalar> From<na::Vector3<T>> for Vector3<T> {
 impl<T: Real + na::Scalar> From<Matrix3<T>> for na::Matrix3<T> {
     fn from(m: Matrix3<T>) -> Self {
         let r = m.m;
-        na::Matrix3::new(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2])
+        na::Matrix3::new(
+            r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2],
+        )
     }
 }
 impl<T: Real + na::Scalar> From<na::Matrix3<T>> for Matrix3<T> {

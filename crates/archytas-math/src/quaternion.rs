@@ -259,9 +259,7 @@ impl<T: Real> UnitQuaternion<T> {
     /// The inverse rotation (the conjugate).
     #[inline]
     pub fn inverse(&self) -> Self {
-        Self {
-            q: self.q.conjugate(),
-        }
+        Self { q: self.q.conjugate() }
     }
     /// Rotates a body vector into the earth frame: `q ⊗ [0, v] ⊗ q*`.
     #[inline]
@@ -335,16 +333,36 @@ impl<T: Real> UnitQuaternion<T> {
         let quarter = T::lit(0.25);
         let q = if tr > m[0][0] && tr > m[1][1] && tr > m[2][2] {
             let s = (one + tr).max(T::ZERO).sqrt() * T::TWO; // 4w
-            Quaternion::new(quarter * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s)
+            Quaternion::new(
+                quarter * s,
+                (m[2][1] - m[1][2]) / s,
+                (m[0][2] - m[2][0]) / s,
+                (m[1][0] - m[0][1]) / s,
+            )
         } else if m[0][0] > m[1][1] && m[0][0] > m[2][2] {
             let s = (one + m[0][0] - m[1][1] - m[2][2]).max(T::ZERO).sqrt() * T::TWO; // 4x
-            Quaternion::new((m[2][1] - m[1][2]) / s, quarter * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s)
+            Quaternion::new(
+                (m[2][1] - m[1][2]) / s,
+                quarter * s,
+                (m[0][1] + m[1][0]) / s,
+                (m[0][2] + m[2][0]) / s,
+            )
         } else if m[1][1] > m[2][2] {
             let s = (one + m[1][1] - m[0][0] - m[2][2]).max(T::ZERO).sqrt() * T::TWO; // 4y
-            Quaternion::new((m[0][2] - m[2][0]) / s, (m[0][1] + m[1][0]) / s, quarter * s, (m[1][2] + m[2][1]) / s)
+            Quaternion::new(
+                (m[0][2] - m[2][0]) / s,
+                (m[0][1] + m[1][0]) / s,
+                quarter * s,
+                (m[1][2] + m[2][1]) / s,
+            )
         } else {
             let s = (one + m[2][2] - m[0][0] - m[1][1]).max(T::ZERO).sqrt() * T::TWO; // 4z
-            Quaternion::new((m[1][0] - m[0][1]) / s, (m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, quarter * s)
+            Quaternion::new(
+                (m[1][0] - m[0][1]) / s,
+                (m[0][2] + m[2][0]) / s,
+                (m[1][2] + m[2][1]) / s,
+                quarter * s,
+            )
         };
         Self::try_new(q).map(|u| u.canonical())
     }
@@ -370,8 +388,13 @@ impl<T: Real> UnitQuaternion<T> {
     /// The same attitude in another scalar type (renormalised).
     pub fn cast<U: Real>(&self) -> UnitQuaternion<U> {
         let [w, x, y, z] = self.to_array();
-        UnitQuaternion::try_new(Quaternion::new(U::lit(w.to_f64()), U::lit(x.to_f64()), U::lit(y.to_f64()), U::lit(z.to_f64())))
-            .unwrap_or_default()
+        UnitQuaternion::try_new(Quaternion::new(
+            U::lit(w.to_f64()),
+            U::lit(x.to_f64()),
+            U::lit(y.to_f64()),
+            U::lit(z.to_f64()),
+        ))
+        .unwrap_or_default()
     }
 }
 
@@ -505,7 +528,11 @@ mod tests {
         // Steady state by hand: ½Ωq ⟂ q, so |q'|² = |q|²((1 + dt ε)² + dt²|ω|²/4); this is
         // stationary at ε = −dt|ω|²/8, i.e. |q|² = 1 + dt|ω|²/8 (= 1.0175 here), bounded.
         let steady = 1.0 + dt * w.norm_squared() / 8.0;
-        assert!((with_eps.norm_squared() - steady).abs() < 1e-4, "|q|² = {}", with_eps.norm_squared());
+        assert!(
+            (with_eps.norm_squared() - steady).abs() < 1e-4,
+            "|q|² = {}",
+            with_eps.norm_squared()
+        );
         assert!(without.norm() > 1.5, "without ε |q| = {}", without.norm());
     }
 
