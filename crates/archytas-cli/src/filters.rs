@@ -1,0 +1,128 @@
+//! The filters the host tool can run, by name.
+//!
+//! Each filter crate registers itself with one entry of [`FILTERS`]. Every filter runs in
+//! `f64` through the common [`Estimator`] interface and estimates body → NED; the tool converts
+//! to the log's reference frame.
+
+use archytas_math::{dt_is_valid, Estimator, Quaternion, UnitQuaternion, UpdateFlags, Vector3};
+
+/// What a filter may know before the first sample.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FilterContext {
+    /// The log's sample period, s (if known).
+    pub sample_period: f64,
+    /// The first ground-truth attitude, body → NED (only the gyro-only baseline uses it).
+    pub initial_ned: Option<UnitQuaternion<f64>>,
+}
+
+/// A registered filter.
+pub struct FilterSpec {
+    /// The name given to `--filter`.
+    pub name: &'static str,
+    /// One line for `--help` and listings.
+    pub help: &'static str,
+    /// Builds a fresh instance.
+    pub build: fn(&FilterContext) -> Box<dyn Estimator<f64> + Send>,
+}
+
+/// Every filter, in listing order. The first is the default of `eval`.
+pub const FILTERS: &[FilterSpec] = &[
+    FilterSpec {
+        name: "gyro",
+        help: "gyro-only integration of eq. 3.26-3.27 from the first ground-truth sample (a baseline)",
+        build: |ctx| Box::new(GyroIntegrator::new(ctx.initial_ned.unwrap_or_default())),
+    },
+];
+
+/// The filter called `name`.
+pub fn find(name: &str) -> Option<&'static FilterSpec> {
+    FILTERS.iter().find(|f| f.name == name)
+}
+
+/// The registered names, comma-separated.
+pub fn names() -> String {
+    FILTERS.iter().map(|f| f.name).collect::<Vec<_>>().join(", ")
+}
+
+/// Gyro-only attitude propagation with the seed's kinematics, eq. 3.26–3.27
+/// (`q ← q + dt (½ Ω(ω) q + ε q)`, no renormalisation: the ε term holds |q| near 1). The
+/// accelerometer and magnetometer are ignored. A baseline: it drifts with the gyro bias.
+#[derive(Clone, Debug)]
+pub struct GyroIntegrator {
+    initial: UnitQuaternion<f64>,
+    q: Quaternion<f64>,
+    /// Largest accepted time step, s.
+    pub max_dt: f64,
+}
+
+impl GyroIntegrator {
+    /// Starts at `initial` (body → NED).
+    pub fn new(initial: UnitQuaternion<f64>) -> Self {
+        Self {
+            initial,
+            q: initial.quaternion(),
+            max_dt: 0.5,
+        }
+    }
+}
+
+impl Estimator<f64> for GyroIntegrator {
+    fn update(&mut self, gyro: Vector3<f64>, _accel: Vector3<f64>, _mag: Option<Vector3<f64>>, dt: f64) -> UpdateFlags {
+        if !dt_is_valid(dt, self.max_dt) {
+            return UpdateFlags::DT_REJECTED;
+        }
+        if !gyro.is_finite() {
+            return UpdateFlags::GYRO_REJECTED;
+        }
+        let next = self.q.integrate_seed(gyro, dt);
+        if next.try_normalize().is_some() {
+            self.q = next;
+            UpdateFlags::NONE
+        } else {
+            UpdateFlags::STATE_RECOVERED
+        }
+    }
+
+    fn quaternion(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::try_new(self.q).unwrap_or(self.initial)
+    }
+
+    fn reset(&mut self) {
+        self.q = self.initial.quaternion();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn registry_names_are_unique_and_buildable() {
+        let mut seen = std::collections::HashSet::new();
+        for f in FILTERS {
+            assert!(seen.insert(f.name), "duplicate {}", f.name);
+            let mut e = (f.build)(&FilterContext {
+                sample_period: 0.01,
+                initial_ned: None,
+            });
+            e.update(Vector3::new(0.0, 0.0, 0.1), Vector3::new(0.0, 0.0, -9.81), Some(Vector3::new(20.0, 0.0, 40.0)), 0.01);
+            assert!(e.quaternion().quaternion().is_finite());
+        }
+        assert!(find("gyro").is_some() && find("nope").is_none());
+    }
+
+    #[test]
+    fn gyro_integrator_turns_by_the_rate_times_time() {
+        let mut g = GyroIntegrator::new(UnitQuaternion::identity());
+        for _ in 0..1000 {
+            g.update(Vector3::new(0.0, 0.0, 0.5), Vector3::zeros(), None, 0.002);
+        }
+        // 0.5 rad/s for 2 s = 1 rad of yaw.
+        assert!((g.euler().yaw - 1.0).abs() < 1e-4, "{:?}", g.euler());
+        assert_eq!(g.update(Vector3::zeros(), Vector3::zeros(), None, -1.0), UpdateFlags::DT_REJECTED);
+        assert_eq!(g.update(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros(), None, 0.01), UpdateFlags::GYRO_REJECTED);
+        assert!((g.euler().yaw - 1.0).abs() < 1e-4);
+        g.reset();
+        assert_eq!(g.quaternion(), UnitQuaternion::identity());
+    }
+}

@@ -1,0 +1,42 @@
+//! Running a filter over a log.
+
+use crate::filters::{FilterContext, FilterSpec};
+use crate::log::Log;
+use archytas_math::{Frame, UnitQuaternion, Quaternion, Vector3};
+use std::time::Instant;
+
+/// The result of one filter over one log.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// One estimate per row, `[w, x, y, z]`, sensor → the log's reference frame.
+    pub estimates: Vec<[f64; 4]>,
+    /// Filter updates per second of wall time (the update loop only).
+    pub updates_per_second: f64,
+}
+
+/// Runs `spec` over every row of `log` (magnetometer withheld when `no_mag`), expressing the
+/// estimates in `frame`.
+pub fn run_filter(spec: &FilterSpec, log: &Log, frame: Frame, no_mag: bool) -> Run {
+    let initial_ned = log.rows.iter().find_map(|r| r.truth).and_then(|q| {
+        let q = UnitQuaternion::try_new(Quaternion::new(q[0], q[1], q[2], q[3]))?;
+        Some(frame.attitude_to_ned(q))
+    });
+    let ctx = FilterContext {
+        sample_period: log.dt(0),
+        initial_ned,
+    };
+    let mut filter = (spec.build)(&ctx);
+    let mut out = Vec::with_capacity(log.rows.len());
+    let start = Instant::now();
+    for (i, r) in log.rows.iter().enumerate() {
+        let mag = (!no_mag).then(|| Vector3::from(r.mag));
+        filter.update(Vector3::from(r.gyr), Vector3::from(r.acc), mag, log.dt(i));
+        out.push(filter.quaternion());
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let estimates = out.into_iter().map(|q| frame.attitude_from_ned(q).to_array()).collect();
+    Run {
+        estimates,
+        updates_per_second: log.rows.len() as f64 / secs.max(1e-9),
+    }
+}
