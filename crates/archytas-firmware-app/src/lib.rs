@@ -1,0 +1,12 @@
+//! # archytas-firmware-app
+//!
+//! The portable application logic of the Archytas AVR firmware (`crates/archytas-firmware`):
+//! start-up calibration, the 50 Hz / 10 Hz schedule, the magnetometer calibration mode with its
+//! EEPROM profile, and the seed's serial output (`!ANG:` …, seed §5), generic over
+//! `embedded-hal` 1.0 traits and a few tiny traits of its own ([`fmt::Sink`], [`Clock`],
+//! [`Storage`], [`Probe`]). The AVR crate only supplies register glue; the host tests run this
+//! code against the simulated devices of `archytas-sensors`.
+#![no_std]
+#![deny(missing_docs)]
+
+pub mod fmt;
