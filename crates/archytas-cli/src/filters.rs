@@ -26,13 +26,11 @@ pub struct FilterSpec {
 }
 
 /// Every filter, in listing order. The first is the default of `eval`.
-pub const FILTERS: &[FilterSpec] = &[
-    FilterSpec {
-        name: "gyro",
-        help: "gyro-only integration of eq. 3.26-3.27 from the first ground-truth sample (a baseline)",
-        build: |ctx| Box::new(GyroIntegrator::new(ctx.initial_ned.unwrap_or_default())),
-    },
-];
+pub const FILTERS: &[FilterSpec] = &[FilterSpec {
+    name: "gyro",
+    help: "gyro-only integration of eq. 3.26-3.27 from the first ground-truth sample (a baseline)",
+    build: |ctx| Box::new(GyroIntegrator::new(ctx.initial_ned.unwrap_or_default())),
+}];
 
 /// The filter called `name`.
 pub fn find(name: &str) -> Option<&'static FilterSpec> {
@@ -105,7 +103,12 @@ mod tests {
                 sample_period: 0.01,
                 initial_ned: None,
             });
-            e.update(Vector3::new(0.0, 0.0, 0.1), Vector3::new(0.0, 0.0, -9.81), Some(Vector3::new(20.0, 0.0, 40.0)), 0.01);
+            e.update(
+                Vector3::new(0.0, 0.0, 0.1),
+                Vector3::new(0.0, 0.0, -9.81),
+                Some(Vector3::new(20.0, 0.0, 40.0)),
+                0.01,
+            );
             assert!(e.quaternion().quaternion().is_finite());
         }
         assert!(find("gyro").is_some() && find("nope").is_none());
@@ -119,8 +122,14 @@ mod tests {
         }
         // 0.5 rad/s for 2 s = 1 rad of yaw.
         assert!((g.euler().yaw - 1.0).abs() < 1e-4, "{:?}", g.euler());
-        assert_eq!(g.update(Vector3::zeros(), Vector3::zeros(), None, -1.0), UpdateFlags::DT_REJECTED);
-        assert_eq!(g.update(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros(), None, 0.01), UpdateFlags::GYRO_REJECTED);
+        assert_eq!(
+            g.update(Vector3::zeros(), Vector3::zeros(), None, -1.0),
+            UpdateFlags::DT_REJECTED
+        );
+        assert_eq!(
+            g.update(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros(), None, 0.01),
+            UpdateFlags::GYRO_REJECTED
+        );
         assert!((g.euler().yaw - 1.0).abs() < 1e-4);
         g.reset();
         assert_eq!(g.quaternion(), UnitQuaternion::identity());

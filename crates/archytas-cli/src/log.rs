@@ -133,14 +133,20 @@ fn err(path: &Path, line: Option<u64>, column: Option<usize>, message: impl Into
 
 /// The short name of a log file: its file name without `.gz` and `.csv`.
 pub fn log_name(path: &Path) -> String {
-    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let name = name.strip_suffix(".gz").unwrap_or(&name);
     name.strip_suffix(".csv").unwrap_or(name).to_string()
 }
 
 /// Whether a path looks like a log file (`.csv` or `.csv.gz`).
 pub fn is_log_file(path: &Path) -> bool {
-    let n = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let n = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     n.ends_with(".csv") || n.ends_with(".csv.gz")
 }
 
@@ -183,12 +189,19 @@ pub fn read_log(path: &Path) -> Result<Log, LogError> {
             path,
             Some(line_no),
             None,
-            format!("wrong header: expected `{}`, found `{}`", COLUMNS.join(","), header.join(",")),
+            format!(
+                "wrong header: expected `{}`, found `{}`",
+                COLUMNS.join(","),
+                header.join(",")
+            ),
         ));
     }
     let header_line = line_no;
 
-    let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(input);
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(input);
     let mut rows = Vec::new();
     let mut rec = csv::StringRecord::new();
     loop {
@@ -265,7 +278,9 @@ fn apply_meta(meta: &mut Meta, key: &str, value: &str) -> Result<(), String> {
             meta.frame = Some(parse_frame(value).ok_or_else(|| format!("unknown frame `{value}`"))?);
         }
         "sample_period_s" | "sample_period" => {
-            let p: f64 = value.parse().map_err(|_| format!("sample period `{value}` is not a number"))?;
+            let p: f64 = value
+                .parse()
+                .map_err(|_| format!("sample period `{value}` is not a number"))?;
             if !(p.is_finite() && p > 0.0) {
                 return Err(format!("sample period `{value}` must be positive"));
             }
@@ -305,18 +320,24 @@ fn sidecar_meta(path: &Path) -> Result<Meta, LogError> {
     let trials = dir.join("trials.json");
     if trials.is_file() {
         let v = read_json(&trials)?;
-        let file = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let entry = v
-            .get("trials")
-            .and_then(|t| t.as_array())
-            .and_then(|a| a.iter().find(|t| t.get("file").and_then(|f| f.as_str()) == Some(file.as_str())));
+        let file = path
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let entry = v.get("trials").and_then(|t| t.as_array()).and_then(|a| {
+            a.iter()
+                .find(|t| t.get("file").and_then(|f| f.as_str()) == Some(file.as_str()))
+        });
         if let Some(entry) = entry {
             meta.frame = v
                 .get("frames")
                 .and_then(|f| f.get("reference"))
                 .and_then(|r| r.as_str())
                 .and_then(parse_frame);
-            meta.sample_period = entry.get("sample_period_s").and_then(|p| p.as_f64()).filter(|p| *p > 0.0);
+            meta.sample_period = entry
+                .get("sample_period_s")
+                .and_then(|p| p.as_f64())
+                .filter(|p| *p > 0.0);
             meta.source = v.get("upstream").and_then(|s| s.as_str()).map(String::from);
             meta.license = v.get("license").and_then(|s| s.as_str()).map(String::from);
         }
@@ -326,7 +347,8 @@ fn sidecar_meta(path: &Path) -> Result<Meta, LogError> {
 
 fn read_json(path: &Path) -> Result<serde_json::Value, LogError> {
     let text = std::fs::read_to_string(path).map_err(|e| err(path, None, None, format!("cannot read: {e}")))?;
-    serde_json::from_str(&text).map_err(|e| err(path, Some(e.line() as u64), Some(e.column()), format!("bad JSON: {e}")))
+    serde_json::from_str(&text)
+        .map_err(|e| err(path, Some(e.line() as u64), Some(e.column()), format!("bad JSON: {e}")))
 }
 
 /// The log files named by `args`: files as given, directories expanded to their `.csv` and

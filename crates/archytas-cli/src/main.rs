@@ -11,7 +11,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "archytas", version, about = "Archytas AHRS host tool: replay, eval, calibrate")]
+#[command(
+    name = "archytas",
+    version,
+    about = "Archytas AHRS host tool: replay, eval, calibrate"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -103,7 +107,10 @@ fn replay(path: &Path, filter: &str, no_mag: bool, frame: Option<Frame>, out: &P
     let frame = log.frame_or(frame)?;
     let result = run::run_filter(spec, &log, frame, no_mag);
     // Write next to the target, then rename: no partial file is ever left at `out`.
-    let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let tmp = dir.join(format!(
         ".{}.tmp{}",
         out.file_name().map(|s| s.to_string_lossy()).unwrap_or_default(),
@@ -155,7 +162,9 @@ fn eval(logs: Vec<PathBuf>, names: &[String], no_mag: bool, frame: Option<Frame>
             Ok((l, f))
         })
         .collect::<Result<_, LogError>>()?;
-    let jobs: Vec<(usize, usize)> = (0..specs.len()).flat_map(|s| (0..logs.len()).map(move |l| (s, l))).collect();
+    let jobs: Vec<(usize, usize)> = (0..specs.len())
+        .flat_map(|s| (0..logs.len()).map(move |l| (s, l)))
+        .collect();
     let results: Vec<(metrics::Metrics, f64)> = jobs
         .par_iter()
         .map(|&(s, l)| {
@@ -171,7 +180,11 @@ fn eval(logs: Vec<PathBuf>, names: &[String], no_mag: bool, frame: Option<Frame>
             "filter {} ({}){}\n",
             spec.name,
             if no_mag { "6D" } else { "9D" },
-            if no_mag { ": the official 6D metric is the inclination" } else { "" }
+            if no_mag {
+                ": the official 6D metric is the inclination"
+            } else {
+                ""
+            }
         );
         out += &format!(
             "{:<width$} {:>8} {:>8} {:>9} {:>9} {:>9} {:>12}\n",
@@ -190,7 +203,10 @@ fn eval(logs: Vec<PathBuf>, names: &[String], no_mag: bool, frame: Option<Frame>
                 m.inclination_deg,
                 ups
             );
-            for (acc, v) in sums.iter_mut().zip([m.total_deg, m.heading_deg, m.inclination_deg, ups]) {
+            for (acc, v) in sums
+                .iter_mut()
+                .zip([m.total_deg, m.heading_deg, m.inclination_deg, ups])
+            {
                 *acc += v;
             }
         }

@@ -59,7 +59,13 @@ pub fn evaluate(log: &Log, estimates: &[[f64; 4]]) -> Metrics {
         si += i * i;
         n += 1;
     }
-    let rmse = |s: f64| if n == 0 { f64::NAN } else { (s / n as f64).sqrt().to_degrees() };
+    let rmse = |s: f64| {
+        if n == 0 {
+            f64::NAN
+        } else {
+            (s / n as f64).sqrt().to_degrees()
+        }
+    };
     Metrics {
         total_deg: rmse(st),
         heading_deg: rmse(sh),
@@ -75,7 +81,9 @@ mod tests {
     use archytas_math::{UnitQuaternion, Vector3};
 
     fn q(axis: [f64; 3], deg: f64) -> [f64; 4] {
-        UnitQuaternion::from_axis_angle(Vector3::from(axis), deg.to_radians()).unwrap().to_array()
+        UnitQuaternion::from_axis_angle(Vector3::from(axis), deg.to_radians())
+            .unwrap()
+            .to_array()
     }
 
     #[test]
@@ -114,7 +122,12 @@ mod tests {
             path: "x.csv".into(),
             name: "x".into(),
             meta: Meta::default(),
-            rows: vec![row(true, Some(truth)), row(true, Some(truth)), row(false, Some(truth)), row(true, None)],
+            rows: vec![
+                row(true, Some(truth)),
+                row(true, Some(truth)),
+                row(false, Some(truth)),
+                row(true, None),
+            ],
         };
         // Errors of 3° and 4° about z on the two scored rows: RMSE = √((9 + 16)/2) = 3.5355°.
         let mul = |a: [f64; 4], b: [f64; 4]| {

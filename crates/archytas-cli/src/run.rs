@@ -2,7 +2,7 @@
 
 use crate::filters::{FilterContext, FilterSpec};
 use crate::log::Log;
-use archytas_math::{Frame, UnitQuaternion, Quaternion, Vector3};
+use archytas_math::{Frame, Quaternion, UnitQuaternion, Vector3};
 use std::time::Instant;
 
 /// The result of one filter over one log.
