@@ -233,8 +233,8 @@ pub fn read_log(path: &Path) -> Result<Log, LogError> {
             })?;
         }
         let moving = match v[14] {
-            m if m == 0.0 => false,
-            m if m == 1.0 => true,
+            0.0 => false,
+            1.0 => true,
             m => {
                 return Err(err(
                     path,

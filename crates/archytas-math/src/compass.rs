@@ -19,7 +19,8 @@ pub fn tilt_compensated_heading<T: Real>(m: Vector3<T>, roll: T, pitch: T) -> Op
     let mag_x = m.x * ct + m.y * sf * st + m.z * cf * st;
     let mag_y = m.y * cf - m.z * sf;
     let h2 = mag_x * mag_x + mag_y * mag_y;
-    if !(h2 > T::EPSILON * T::EPSILON * m.norm_squared()) || !h2.is_finite() {
+    let usable = h2.is_finite() && h2 > T::EPSILON * T::EPSILON * m.norm_squared();
+    if !usable {
         return None;
     }
     Some((-mag_y).atan2(mag_x))

@@ -134,7 +134,9 @@ impl<T: Real> EulerAngles<T> {
         let (sf, cf) = (self.roll.sin(), self.roll.cos());
         let (st, ct) = (self.pitch.sin(), self.pitch.cos());
         let limit = T::EPSILON.sqrt();
-        if !(ct.abs() > limit) {
+        // NaN angles fail this comparison too.
+        let regular = ct.abs() > limit;
+        if !regular {
             return Err(GimbalLock);
         }
         let a = w.y * sf + w.z * cf;

@@ -82,6 +82,13 @@ pub trait Real:
     /// Whether the value is neither NaN nor infinite.
     fn is_finite(self) -> bool;
 
+    /// Whether the value is NaN.
+    #[inline]
+    fn is_nan(self) -> bool {
+        #[allow(clippy::eq_op)]
+        let nan = self != self;
+        nan
+    }
     /// Absolute value.
     #[inline]
     fn abs(self) -> Self {
@@ -94,7 +101,7 @@ pub trait Real:
     /// The smaller of two values; the other one if `self` is NaN.
     #[inline]
     fn min(self, other: Self) -> Self {
-        if self < other || other != other {
+        if self < other || other.is_nan() {
             self
         } else {
             other
@@ -103,7 +110,7 @@ pub trait Real:
     /// The larger of two values; the other one if `self` is NaN.
     #[inline]
     fn max(self, other: Self) -> Self {
-        if self > other || other != other {
+        if self > other || other.is_nan() {
             self
         } else {
             other
