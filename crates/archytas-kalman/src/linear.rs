@@ -1,0 +1,299 @@
+//! The general linear Kalman filter (seed eq. 7.1–7.4) over compile-time dimensions.
+
+use nalgebra::{Cholesky, Const, RealField, SMatrix, SVector};
+
+use crate::gate::Gate;
+
+/// Why a predict, update or smoothing step was refused. The filter state is never changed when one is returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum KalmanError {
+    /// An input (state, covariance, model matrix, measurement or time step) holds a NaN or an infinity.
+    NonFiniteInput,
+    /// The innovation covariance S = H P⁻ Hᵀ + R (or, in the smoother, the predicted covariance P⁻) is not
+    /// positive definite: its Cholesky factorisation failed.
+    NotPositiveDefinite,
+    /// The step overflowed: its result holds a NaN or an infinity.
+    NonFiniteResult,
+    /// A time step is not positive and finite.
+    InvalidTimeStep,
+    /// A model parameter (noise density, standard deviation, gate bound) is negative, zero where it must not be,
+    /// or not finite.
+    InvalidParameter,
+    /// Slices given to the smoother have different lengths or are empty.
+    LengthMismatch,
+}
+
+impl core::fmt::Display for KalmanError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let s = match self {
+            Self::NonFiniteInput => "non-finite input",
+            Self::NotPositiveDefinite => "covariance not positive definite",
+            Self::NonFiniteResult => "step overflowed (non-finite result)",
+            Self::InvalidTimeStep => "time step not positive and finite",
+            Self::InvalidParameter => "invalid model parameter",
+            Self::LengthMismatch => "slice lengths differ or are empty",
+        };
+        f.write_str(s)
+    }
+}
+
+/// How the covariance is updated after a measurement (seed ch. 7, "covariance update").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CovarianceUpdate {
+    /// Joseph form P = (I − KH) P⁻ (I − KH)ᵀ + K R Kᵀ: a sum of positive semidefinite terms, valid for any gain
+    /// and robust to rounding. The default.
+    #[default]
+    Joseph,
+    /// Short form P = P⁻ − K H P⁻, as the seed writes it: cheaper, exact only for the optimal gain, and it can lose
+    /// positive definiteness when a measurement is much more precise than the prior.
+    Short,
+}
+
+/// A state estimate: mean `x` and covariance `p` (units of the model's state).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate<T: RealField + Copy, const N: usize> {
+    /// State mean.
+    pub x: SVector<T, N>,
+    /// State covariance (symmetric positive semidefinite).
+    pub p: SMatrix<T, N, N>,
+}
+
+/// What a measurement update computed: returned by [`KalmanFilter::update`] and [`KalmanFilter::update_gated`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateInfo<T: RealField + Copy, const N: usize, const M: usize> {
+    /// Innovation y = z − H x⁻ (measurement units).
+    pub innovation: SVector<T, M>,
+    /// Innovation covariance S = H P⁻ Hᵀ + R.
+    pub s: SMatrix<T, M, M>,
+    /// Kalman gain K = P⁻ Hᵀ S⁻¹, an N×M matrix (the seed's "m×m" is a **typo**, seed §6).
+    pub gain: SMatrix<T, N, M>,
+    /// Normalised innovation squared yᵀ S⁻¹ y: χ²-distributed with M degrees of freedom for a consistent filter.
+    pub nis: T,
+    /// True when the gate rejected the measurement: the state and covariance were left unchanged.
+    pub gated: bool,
+}
+
+/// Linear Kalman filter with an N-dimensional state (seed eq. 7.1–7.4).
+///
+/// Model: x_k = F x_{k−1} + B u_{k−1} + w, w ~ N(0, Q) (eq. 7.1, 7.3); z_k = H x_k + v, v ~ N(0, R) (eq. 7.2, 7.4).
+/// The model matrices are passed to every step, so one filter can take measurements of several sizes M and time
+/// steps of any length. Every step validates its inputs, works on copies and commits only a finite result; the
+/// covariance is symmetrised after each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KalmanFilter<T: RealField + Copy, const N: usize> {
+    x: SVector<T, N>,
+    p: SMatrix<T, N, N>,
+    covariance_update: CovarianceUpdate,
+}
+
+fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
+    m.iter().all(|v| v.is_finite())
+}
+
+/// (A + Aᵀ)/2.
+#[inline]
+pub(crate) fn symmetrise<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let half: T = nalgebra::convert(0.5);
+    (a + a.transpose()) * half
+}
+
+/// Cholesky factorisation of a symmetric matrix that reports a non-positive-definite matrix as an error (including
+/// a zero pivot, which nalgebra's `Cholesky::new` lets through as a division by zero).
+pub(crate) fn cholesky<T: RealField + Copy, const M: usize>(
+    s: SMatrix<T, M, M>,
+) -> Result<Cholesky<T, Const<M>>, KalmanError> {
+    let chol = Cholesky::new(s).ok_or(KalmanError::NotPositiveDefinite)?;
+    let l = chol.l_dirty();
+    if l.diagonal().iter().all(|d| d.is_finite() && *d > T::zero()) {
+        Ok(chol)
+    } else {
+        Err(KalmanError::NotPositiveDefinite)
+    }
+}
+
+impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
+    /// A filter starting from mean `x0` and covariance `p0` (symmetrised), Joseph-form updates.
+    ///
+    /// Refused with [`KalmanError::NonFiniteInput`] if either holds a NaN or infinity, and with
+    /// [`KalmanError::InvalidParameter`] if a variance on the diagonal of `p0` is negative.
+    pub fn new(x0: SVector<T, N>, p0: SMatrix<T, N, N>) -> Result<Self, KalmanError> {
+        let mut kf = Self {
+            x: SVector::zeros(),
+            p: SMatrix::zeros(),
+            covariance_update: CovarianceUpdate::Joseph,
+        };
+        kf.set_estimate(x0, p0)?;
+        Ok(kf)
+    }
+
+    /// Constructor for inputs known to be valid (finite, symmetric, non-negative variances).
+    pub(crate) fn from_raw(x: SVector<T, N>, p: SMatrix<T, N, N>, covariance_update: CovarianceUpdate) -> Self {
+        Self {
+            x,
+            p,
+            covariance_update,
+        }
+    }
+
+    /// Selects the covariance update form (builder style).
+    pub fn with_covariance_update(mut self, form: CovarianceUpdate) -> Self {
+        self.covariance_update = form;
+        self
+    }
+
+    /// The covariance update form in use.
+    pub fn covariance_update(&self) -> CovarianceUpdate {
+        self.covariance_update
+    }
+
+    /// Selects the covariance update form.
+    pub fn set_covariance_update(&mut self, form: CovarianceUpdate) {
+        self.covariance_update = form;
+    }
+
+    /// State mean x.
+    pub fn state(&self) -> &SVector<T, N> {
+        &self.x
+    }
+
+    /// State covariance P (symmetric).
+    pub fn covariance(&self) -> &SMatrix<T, N, N> {
+        &self.p
+    }
+
+    /// Mean and covariance together.
+    pub fn estimate(&self) -> Estimate<T, N> {
+        Estimate { x: self.x, p: self.p }
+    }
+
+    /// Replaces mean and covariance (covariance symmetrised); same checks as [`KalmanFilter::new`], nothing changes
+    /// on error.
+    pub fn set_estimate(&mut self, x: SVector<T, N>, p: SMatrix<T, N, N>) -> Result<(), KalmanError> {
+        if !all_finite(&x) || !all_finite(&p) {
+            return Err(KalmanError::NonFiniteInput);
+        }
+        if p.diagonal().iter().any(|d| *d < T::zero()) {
+            return Err(KalmanError::InvalidParameter);
+        }
+        self.x = x;
+        self.p = symmetrise(&p);
+        Ok(())
+    }
+
+    /// Time update without control input: x⁻ = F x, P⁻ = F P Fᵀ + Q (seed §6, "predict").
+    ///
+    /// `q` must be symmetric positive semidefinite (it is symmetrised with P⁻). Refused, state unchanged, if `f` or
+    /// `q` is not finite or the result overflows.
+    pub fn predict(&mut self, f: &SMatrix<T, N, N>, q: &SMatrix<T, N, N>) -> Result<(), KalmanError> {
+        if !all_finite(f) || !all_finite(q) {
+            return Err(KalmanError::NonFiniteInput);
+        }
+        let x = f * self.x;
+        let p = symmetrise(&(f * self.p * f.transpose() + q));
+        self.commit(x, p)
+    }
+
+    /// Time update with a control input u (seed eq. 7.1): x⁻ = F x + B u, P⁻ = F P Fᵀ + Q.
+    pub fn predict_with_control<const U: usize>(
+        &mut self,
+        f: &SMatrix<T, N, N>,
+        b: &SMatrix<T, N, U>,
+        u: &SVector<T, U>,
+        q: &SMatrix<T, N, N>,
+    ) -> Result<(), KalmanError> {
+        if !all_finite(f) || !all_finite(q) || !all_finite(b) || !all_finite(u) {
+            return Err(KalmanError::NonFiniteInput);
+        }
+        let x = f * self.x + b * u;
+        let p = symmetrise(&(f * self.p * f.transpose() + q));
+        self.commit(x, p)
+    }
+
+    fn commit(&mut self, x: SVector<T, N>, p: SMatrix<T, N, N>) -> Result<(), KalmanError> {
+        if !all_finite(&x) || !all_finite(&p) {
+            return Err(KalmanError::NonFiniteResult);
+        }
+        self.x = x;
+        self.p = p;
+        Ok(())
+    }
+
+    /// Measurement update with measurement `z`, model `h` (z = H x + v) and noise covariance `r` (seed §6: gain,
+    /// update, covariance update). Always applied (no gate).
+    ///
+    /// S is factorised by Cholesky; a non-positive-definite S is [`KalmanError::NotPositiveDefinite`]. Any error
+    /// leaves the state untouched.
+    pub fn update<const M: usize>(
+        &mut self,
+        z: &SVector<T, M>,
+        h: &SMatrix<T, M, N>,
+        r: &SMatrix<T, M, M>,
+    ) -> Result<UpdateInfo<T, N, M>, KalmanError> {
+        self.update_inner(z, h, r, None)
+    }
+
+    /// Like [`KalmanFilter::update`], but a measurement whose NIS exceeds `gate`'s bound is not applied: the result
+    /// is `Ok` with `gated == true` and the state and covariance unchanged.
+    pub fn update_gated<const M: usize>(
+        &mut self,
+        z: &SVector<T, M>,
+        h: &SMatrix<T, M, N>,
+        r: &SMatrix<T, M, M>,
+        gate: Gate<T>,
+    ) -> Result<UpdateInfo<T, N, M>, KalmanError> {
+        self.update_inner(z, h, r, Some(gate))
+    }
+
+    fn update_inner<const M: usize>(
+        &mut self,
+        z: &SVector<T, M>,
+        h: &SMatrix<T, M, N>,
+        r: &SMatrix<T, M, M>,
+        gate: Option<Gate<T>>,
+    ) -> Result<UpdateInfo<T, N, M>, KalmanError> {
+        if !all_finite(z) || !all_finite(h) || !all_finite(r) {
+            return Err(KalmanError::NonFiniteInput);
+        }
+        // P⁻Hᵀ (N×M) and S = H P⁻ Hᵀ + R (M×M), symmetrised.
+        let pht = self.p * h.transpose();
+        let s = symmetrise(&(h * pht + r));
+        let chol = cholesky(s)?;
+        let innovation = z - h * self.x;
+        let s_inv_y = chol.solve(&innovation);
+        let nis = innovation.dot(&s_inv_y);
+        // K = P⁻Hᵀ S⁻¹, i.e. Kᵀ = S⁻¹ (P⁻Hᵀ)ᵀ since S is symmetric. K is N×M (the seed's "m×m" is a typo).
+        let gain: SMatrix<T, N, M> = chol.solve(&pht.transpose()).transpose();
+        if !nis.is_finite() || !all_finite(&gain) {
+            return Err(KalmanError::NonFiniteResult);
+        }
+        if let Some(g) = gate {
+            if !g.accepts(nis) {
+                return Ok(UpdateInfo {
+                    innovation,
+                    s,
+                    gain,
+                    nis,
+                    gated: true,
+                });
+            }
+        }
+        let x = self.x + pht * s_inv_y;
+        let p = match self.covariance_update {
+            CovarianceUpdate::Joseph => {
+                let a = SMatrix::<T, N, N>::identity() - gain * h;
+                a * self.p * a.transpose() + gain * r * gain.transpose()
+            }
+            // P⁻ − K H P⁻ = P⁻ − K (P⁻Hᵀ)ᵀ since P⁻ is symmetric.
+            CovarianceUpdate::Short => self.p - gain * pht.transpose(),
+        };
+        self.commit(x, symmetrise(&p))?;
+        Ok(UpdateInfo {
+            innovation,
+            s,
+            gain,
+            nis,
+            gated: false,
+        })
+    }
+}
