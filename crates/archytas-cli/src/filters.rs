@@ -30,6 +30,10 @@ pub const FILTERS: &[FilterSpec] = &[FilterSpec {
     name: "gyro",
     help: "gyro-only integration of eq. 3.26-3.27 from the first ground-truth sample (a baseline)",
     build: |ctx| Box::new(GyroIntegrator::new(ctx.initial_ned.unwrap_or_default())),
+}, FilterSpec {
+    name: "quat",
+    help: "archytas-quat: quaternion AHRS (eq. 3.26-3.28), inertial-frame accelerometer low-pass, bias KF, mag rejection",
+    build: |ctx| Box::new(archytas_quat::QuatAhrs::new(archytas_quat::Params::default(), ctx.sample_period)),
 }];
 
 /// The filter called `name`.

@@ -1,0 +1,194 @@
+//! Coefficients derived from [`Params`] and the sample period, recomputed when `dt` changes.
+
+use crate::Params;
+use archytas_math::Real;
+
+/// `e^{−x}` for `x ≥ 0` without a libm `exp` (the core's [`Real`] has none): halve `x` until it
+/// is below 1/64, take a 6th-order Taylor polynomial, square back. Relative error < 1e-12 (f64).
+/// Negative or NaN `x` gives 1, huge `x` gives 0.
+pub fn exp_neg<T: Real>(x: T) -> T {
+    if !(x > T::ZERO) {
+        return T::ONE;
+    }
+    if x > T::lit(700.0) {
+        return T::ZERO;
+    }
+    let mut r = x;
+    let mut halvings = 0u32;
+    while r > T::lit(1.0 / 64.0) && halvings < 20 {
+        r *= T::HALF;
+        halvings += 1;
+    }
+    let r = -r;
+    let mut e = T::ONE
+        + r * (T::ONE
+            + r * (T::HALF
+                + r * (T::lit(1.0 / 6.0) + r * (T::lit(1.0 / 24.0) + r * (T::lit(1.0 / 120.0) + r / T::lit(720.0))))));
+    for _ in 0..halvings {
+        e = e * e;
+    }
+    e
+}
+
+/// Gain `1 − e^{−T/τ}` of a first-order low-pass with time constant `tau` (s) stepped every
+/// `period` (s). `tau ≤ 0` gives 1 (no filtering).
+pub fn first_order_gain<T: Real>(period: T, tau: T) -> T {
+    if !(tau > T::ZERO) {
+        return T::ONE;
+    }
+    let x = period / tau;
+    if x < T::lit(0.05) {
+        // Series: no loop on the per-sample path.
+        x * (T::ONE - x * (T::HALF - x * (T::lit(1.0 / 6.0) - x / T::lit(24.0))))
+    } else {
+        T::ONE - exp_neg(x)
+    }
+}
+
+/// Transition coefficients of a 2nd-order Butterworth low-pass (`ζ = 1/√2`, `ω₀ = √2/τ`),
+/// discretised exactly for a step input held over the period. With `e = y − u` and the scaled
+/// velocity `v = τ ẏ`: `y' = u + a e + b v`, `v' = c e + d v`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LowPass2Coeffs<T> {
+    /// `e^{−x}(cos x + sin x)`, `x = T/τ`.
+    pub a: T,
+    /// `e^{−x} sin x`.
+    pub b: T,
+    /// `−2 e^{−x} sin x`.
+    pub c: T,
+    /// `e^{−x}(cos x − sin x)`.
+    pub d: T,
+}
+
+impl<T: Real> LowPass2Coeffs<T> {
+    /// For time constant `tau` (s) and step `period` (s). The poles of the continuous filter are
+    /// `(−1 ± i)/τ`, so the exact transition matrix is `e^{−x}` times a rotation-like matrix.
+    pub fn new(tau: T, period: T) -> Self {
+        if !(tau > T::ZERO) || !(period > T::ZERO) {
+            // Pass-through.
+            return Self {
+                a: T::ZERO,
+                b: T::ZERO,
+                c: T::ZERO,
+                d: T::ZERO,
+            };
+        }
+        let x = period / tau;
+        let k = exp_neg(x);
+        let (s, c) = (x.sin(), x.cos());
+        Self {
+            a: k * (c + s),
+            b: k * s,
+            c: -T::TWO * k * s,
+            d: k * (c - s),
+        }
+    }
+}
+
+/// Everything the update needs that depends only on the parameters and the sample period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients<T> {
+    /// Sample period (s) these were derived for.
+    pub dt: T,
+    /// Samples per correction block (≥ 1).
+    pub block_len: u32,
+    /// Nominal block duration `block_len · dt` (s).
+    pub block_dt: T,
+    /// Accelerometer low-pass in the strapdown frame, per block.
+    pub acc_lp: LowPass2Coeffs<T>,
+    /// Accelerometer low-pass while at rest, per block.
+    pub acc_lp_rest: LowPass2Coeffs<T>,
+    /// Bias-estimator low-pass of `R` and `R b̂` (same time constant as the accelerometer).
+    pub rest_ref_gain: T,
+    /// Bias process variance added per block, (rad/s)².
+    pub bias_v: T,
+    /// Bias variance cap (initial variance), (rad/s)².
+    pub bias_p0: T,
+    /// Rest measurement variance of a block-mean gyro reading, (rad/s)².
+    pub bias_rest_w: T,
+    /// Motion measurement variance (horizontal), (rad/s)².
+    pub bias_motion_w: T,
+    /// Motion pseudo-measurement variance (vertical), (rad/s)².
+    pub bias_vertical_w: T,
+    /// Squared rest thresholds: gyro (rad/s)², accelerometer (m/s²)².
+    pub rest_th_sq: (T, T),
+    /// Start-up length in blocks.
+    pub startup_blocks: u32,
+}
+
+impl<T: Real> Coefficients<T> {
+    /// Derives the coefficients for sample period `dt` (s, must be > 0 and finite).
+    pub fn new(p: &Params<T>, dt: T) -> Self {
+        let ratio = if p.correction_period > dt {
+            p.correction_period / dt
+        } else {
+            T::ONE
+        };
+        let block_len = (ratio + T::HALF).floor().to_f64().clamp(1.0, 10_000.0) as u32;
+        let block_dt = dt * T::lit(block_len as f64);
+        let tau_rest = if p.tau_acc_rest > T::ZERO {
+            p.tau_acc_rest
+        } else {
+            p.tau_acc
+        };
+        let bias_v = p.bias_random_walk.squared() * block_dt;
+        let bias_motion_w = p.motion_bias_noise.squared() / block_dt;
+        let startup = (p.startup_time / block_dt).max(T::ZERO).min(T::lit(1e9)).to_f64() as u32;
+        Self {
+            dt,
+            block_len,
+            block_dt,
+            acc_lp: LowPass2Coeffs::new(p.tau_acc, block_dt),
+            acc_lp_rest: LowPass2Coeffs::new(tau_rest, block_dt),
+            rest_ref_gain: first_order_gain(block_dt, p.rest_filter_tau),
+            bias_v,
+            bias_p0: p.bias_sigma_init.squared(),
+            bias_rest_w: p.rest_gyro_noise.squared() / block_dt,
+            bias_motion_w,
+            bias_vertical_w: bias_motion_w / p.vertical_bias_forgetting.max(T::lit(1e-12)),
+            rest_th_sq: (p.rest_gyro_th.squared(), p.rest_acc_th.squared()),
+            startup_blocks: startup,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp_neg_matches_std() {
+        for x in [0.0, 1e-9, 0.003, 0.1, 0.5, 1.0, 3.7, 20.0, 100.0] {
+            let e: f64 = exp_neg(x);
+            assert!((e - (-x).exp()).abs() <= 1e-12 * (-x).exp() + 1e-300, "{x}: {e}");
+        }
+        assert_eq!(exp_neg(f64::NAN), 1.0);
+        assert_eq!(exp_neg(f64::INFINITY), 0.0);
+    }
+
+    #[test]
+    fn lowpass_step_response_matches_continuous_butterworth() {
+        // y(t) = 1 − e^{−t/τ}(cos(t/τ) + sin(t/τ)) for a unit step from rest, poles (−1 ± i)/τ.
+        let (tau, h) = (3.0_f64, 0.01);
+        let k = LowPass2Coeffs::new(tau, h);
+        let (mut y, mut v) = (0.0_f64, 0.0_f64);
+        for n in 1..=1000 {
+            let e = y - 1.0;
+            y = 1.0 + k.a * e + k.b * v;
+            v = k.c * e + k.d * v;
+            let t = n as f64 * h / tau;
+            let want = 1.0 - (-t).exp() * (t.cos() + t.sin());
+            assert!((y - want).abs() < 1e-12, "n={n}: {y} vs {want}");
+        }
+        // −3 dB at ω₀ = √2/τ: the defining property of a 2nd-order Butterworth.
+    }
+
+    #[test]
+    fn first_order_gain_is_rate_independent() {
+        let g: f64 = first_order_gain(0.01, 9.0);
+        assert!((g - (1.0 - (-0.01f64 / 9.0).exp())).abs() < 1e-15);
+        let g: f64 = first_order_gain(1.0, 0.5);
+        assert!((g - (1.0 - (-2.0f64).exp())).abs() < 1e-12);
+        assert_eq!(first_order_gain(0.01_f64, 0.0), 1.0);
+    }
+}

@@ -1,0 +1,706 @@
+//! The filter: strapdown integration, inclination and heading corrections, rest detection,
+//! bias estimation, magnetic disturbance handling.
+
+use crate::bias::BiasEstimator;
+use crate::coeffs::{first_order_gain, Coefficients, LowPass2Coeffs};
+use crate::params::{Params, Propagation};
+use archytas_math::{
+    clamp_gyro, dt_is_valid, wrap_pi, Estimator, Matrix3, Quaternion, Real, UnitQuaternion, UpdateFlags, Vector3,
+};
+
+/// State of a 2nd-order low-pass on one vector (value `y`, scaled velocity `v = τ ẏ`).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct LowPassVec<T> {
+    /// Filtered value.
+    pub y: Vector3<T>,
+    /// Scaled derivative `τ ẏ`.
+    pub v: Vector3<T>,
+}
+
+impl<T: Real> LowPassVec<T> {
+    #[inline]
+    fn step(&mut self, u: Vector3<T>, k: &LowPass2Coeffs<T>) {
+        let e = self.y - u;
+        self.y = u + e * k.a + self.v * k.b;
+        self.v = e * k.c + self.v * k.d;
+    }
+}
+
+/// Magnetic disturbance detector state (norm in the input's unit, dip in rad, times in s).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct MagState<T> {
+    /// Low-passed current field norm.
+    pub norm: T,
+    /// Low-passed current dip angle (rad, positive down).
+    pub dip: T,
+    /// Reference (undisturbed) field norm; 0 until learned.
+    pub ref_norm: T,
+    /// Reference dip (rad).
+    pub ref_dip: T,
+    /// Candidate new field norm.
+    pub cand_norm: T,
+    /// Candidate new field dip (rad).
+    pub cand_dip: T,
+    /// Time (s, while moving) the candidate has been stable.
+    pub cand_time: T,
+    /// Time (s) since the field came back within the reference tolerances.
+    pub undisturbed_time: T,
+    /// Accumulated full-rejection time (s).
+    pub reject_time: T,
+    /// A disturbance is currently detected.
+    pub disturbed: bool,
+    /// Number of magnetometer corrections done (start-up gain and reference learning).
+    pub count: u32,
+}
+
+/// The complete filter state: everything that evolves. Get it with [`QuatAhrs::state`], put it
+/// back with [`QuatAhrs::set_state`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State<T> {
+    /// Strapdown quaternion, body → almost-inertial frame S (gyro only, bias removed).
+    pub q_gyro: Quaternion<T>,
+    /// Inclination correction, S → 6D earth frame (vertical correct, heading arbitrary).
+    pub q_incl: UnitQuaternion<T>,
+    /// Heading offset δ (rad) about the NED down axis, 6D earth → NED.
+    pub delta: T,
+    /// Cached `R_z(δ) ⊗ q_incl`.
+    pub q_corr: UnitQuaternion<T>,
+    /// Accelerometer low-pass in S.
+    pub acc_lp: LowPassVec<T>,
+    /// Low-pass of the body → 6D earth rotation matrix (motion bias estimation), rows as vectors.
+    pub r_lp: [LowPassVec<T>; 3],
+    /// Low-pass of `R b̂`.
+    pub rb_lp: LowPassVec<T>,
+    /// Gyro bias estimator.
+    pub bias: BiasEstimator<T>,
+    /// Number of correction blocks done since reset (start-up).
+    pub blocks: u32,
+    /// Rest detection references (low-passed gyro, rad/s, and accelerometer, m/s²).
+    pub rest_gyro_ref: Vector3<T>,
+    /// See `rest_gyro_ref`.
+    pub rest_acc_ref: Vector3<T>,
+    /// Time (s) the rest conditions have held.
+    pub rest_time: T,
+    /// Rest detected.
+    pub rest: bool,
+    /// Magnetic disturbance detection.
+    pub mag: MagState<T>,
+    /// Latest magnetometer direction rotated into S, awaiting the next correction.
+    pub mag_s: Vector3<T>,
+    /// Its field norm.
+    pub mag_s_norm: T,
+    /// Whether `mag_s` is new.
+    pub mag_fresh: bool,
+    /// Time (s) since the last heading correction.
+    pub mag_period: T,
+    // Block accumulators.
+    blk_n: u32,
+    blk_time: T,
+    gyro_n: u32,
+    gyro_sum: Vector3<T>,
+    gyro_dev_max: T,
+    acc_n: u32,
+    acc_sum_s: Vector3<T>,
+    acc_sum_body: Vector3<T>,
+    acc_dev_max: T,
+    // Diagnostics of the last correction.
+    last_acc_corr: UnitQuaternion<T>,
+    last_mag_corr: T,
+    last_acc_used: bool,
+    last_mag_used: bool,
+    pending: UpdateFlags,
+}
+
+impl<T: Real> State<T> {
+    fn new(p0: T) -> Self {
+        Self {
+            q_gyro: Quaternion::identity(),
+            q_incl: UnitQuaternion::identity(),
+            delta: T::ZERO,
+            q_corr: UnitQuaternion::identity(),
+            acc_lp: LowPassVec::default(),
+            r_lp: [LowPassVec::default(); 3],
+            rb_lp: LowPassVec::default(),
+            bias: BiasEstimator::new(p0),
+            blocks: 0,
+            rest_gyro_ref: Vector3::zeros(),
+            rest_acc_ref: Vector3::zeros(),
+            rest_time: T::ZERO,
+            rest: false,
+            mag: MagState::default(),
+            mag_s: Vector3::zeros(),
+            mag_s_norm: T::ZERO,
+            mag_fresh: false,
+            mag_period: T::ZERO,
+            blk_n: 0,
+            blk_time: T::ZERO,
+            gyro_n: 0,
+            gyro_sum: Vector3::zeros(),
+            gyro_dev_max: T::ZERO,
+            acc_n: 0,
+            acc_sum_s: Vector3::zeros(),
+            acc_sum_body: Vector3::zeros(),
+            acc_dev_max: T::ZERO,
+            last_acc_corr: UnitQuaternion::identity(),
+            last_mag_corr: T::ZERO,
+            last_acc_used: false,
+            last_mag_used: false,
+            pending: UpdateFlags::NONE,
+        }
+    }
+}
+
+/// What the filter is doing, for a user who wants to know why (all angles in degrees).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Internals<T> {
+    /// Rest detected.
+    pub rest: bool,
+    /// Still in the start-up (fast alignment) phase.
+    pub initialising: bool,
+    /// The last correction block had an accelerometer sample and used it.
+    pub acc_used: bool,
+    /// The last heading correction used the magnetometer (no disturbance rejection).
+    pub mag_used: bool,
+    /// A magnetic disturbance is detected.
+    pub mag_disturbed: bool,
+    /// Gyro bias estimate (rad/s, body frame).
+    pub bias: Vector3<T>,
+    /// Its 1σ uncertainty on the least certain axis (rad/s).
+    pub bias_sigma: T,
+    /// Angle of the last inclination correction (deg).
+    pub acc_correction_deg: T,
+    /// Angle of the last heading correction (deg, signed).
+    pub mag_correction_deg: T,
+    /// Heading offset between the 6D and 9D estimates (deg).
+    pub heading_offset_deg: T,
+    /// Current field norm (input unit) and dip (deg), low-passed.
+    pub mag_norm: T,
+    /// See `mag_norm`.
+    pub mag_dip_deg: T,
+    /// Reference field norm and dip (deg).
+    pub mag_ref_norm: T,
+    /// See `mag_ref_norm`.
+    pub mag_ref_dip_deg: T,
+}
+
+/// The quaternion AHRS. See the crate documentation.
+#[derive(Clone, Debug)]
+pub struct QuatAhrs<T> {
+    params: Params<T>,
+    coeffs: Coefficients<T>,
+    state: State<T>,
+}
+
+/// `exp([0, θ/2])` for a rotation vector θ (rad): polynomial for |θ| < 0.1 rad (error below
+/// 1e-15), trigonometric above.
+#[inline]
+fn exp_map<T: Real>(theta: Vector3<T>) -> Quaternion<T> {
+    let a2 = theta.norm_squared();
+    let (c, s) = if a2 < T::lit(0.01) {
+        (
+            T::ONE - a2 * (T::lit(1.0 / 8.0) - a2 * (T::lit(1.0 / 384.0) - a2 * T::lit(1.0 / 46080.0))),
+            T::HALF - a2 * (T::lit(1.0 / 48.0) - a2 * (T::lit(1.0 / 3840.0) - a2 * T::lit(1.0 / 645_120.0))),
+        )
+    } else {
+        let a = a2.sqrt();
+        let h = a * T::HALF;
+        (h.cos(), h.sin() / a)
+    };
+    Quaternion::new(c, theta.x * s, theta.y * s, theta.z * s)
+}
+
+/// Rotation about the NED down axis by `delta` (rad).
+#[inline]
+fn yaw_quat<T: Real>(delta: T) -> UnitQuaternion<T> {
+    let h = delta * T::HALF;
+    UnitQuaternion::new_unchecked(Quaternion::new(h.cos(), T::ZERO, T::ZERO, h.sin()))
+}
+
+/// The rotation matrix of a unit quaternion as three row vectors.
+#[inline]
+fn rows<T: Real>(q: &UnitQuaternion<T>) -> [Vector3<T>; 3] {
+    let m = q.to_rotation_matrix();
+    [m.row(0), m.row(1), m.row(2)]
+}
+
+impl<T: Real> QuatAhrs<T> {
+    /// A filter with parameters `params` for a nominal sample period `dt` (s). A non-positive or
+    /// non-finite `dt` falls back to 0.01 s until the first valid update.
+    pub fn new(params: Params<T>, dt: T) -> Self {
+        let dt = if dt_is_valid(dt, params.max_dt) {
+            dt
+        } else {
+            T::lit(0.01)
+        };
+        let coeffs = Coefficients::new(&params, dt);
+        Self {
+            params,
+            coeffs,
+            state: State::new(coeffs.bias_p0),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params<T> {
+        &self.params
+    }
+    /// Replaces the parameters (state kept) and recomputes the coefficients.
+    pub fn set_params(&mut self, params: Params<T>) {
+        self.params = params;
+        self.coeffs = Coefficients::new(&self.params, self.coeffs.dt);
+    }
+    /// The derived coefficients.
+    pub fn coefficients(&self) -> &Coefficients<T> {
+        &self.coeffs
+    }
+    /// The complete state.
+    pub fn state(&self) -> &State<T> {
+        &self.state
+    }
+    /// Replaces the state (e.g. one saved earlier with [`state`](Self::state)).
+    pub fn set_state(&mut self, state: State<T>) {
+        self.state = state;
+    }
+
+    /// Gyro bias estimate (rad/s, body frame) and its 1σ uncertainty (rad/s).
+    pub fn bias(&self) -> (Vector3<T>, T) {
+        (self.state.bias.bias, self.state.bias.sigma())
+    }
+    /// Sets the bias estimate (rad/s) and its 1σ uncertainty (rad/s).
+    pub fn set_bias(&mut self, bias: Vector3<T>, sigma: T) {
+        if bias.is_finite() && sigma.is_finite() {
+            let v = sigma.squared();
+            self.state.bias.bias = bias;
+            self.state.bias.p = Matrix3::from_diagonal(Vector3::new(v, v, v));
+        }
+    }
+    /// Whether rest is detected.
+    pub fn rest_detected(&self) -> bool {
+        self.state.rest
+    }
+    /// Whether a magnetic disturbance is detected.
+    pub fn mag_disturbed(&self) -> bool {
+        self.state.mag.disturbed
+    }
+
+    /// Diagnostics (angles in degrees).
+    pub fn internals(&self) -> Internals<T> {
+        let s = &self.state;
+        Internals {
+            rest: s.rest,
+            initialising: s.blocks < self.coeffs.startup_blocks,
+            acc_used: s.last_acc_used,
+            mag_used: s.last_mag_used,
+            mag_disturbed: s.mag.disturbed,
+            bias: s.bias.bias,
+            bias_sigma: s.bias.sigma(),
+            acc_correction_deg: s.last_acc_corr.angle().to_degrees(),
+            mag_correction_deg: s.last_mag_corr.to_degrees(),
+            heading_offset_deg: s.delta.to_degrees(),
+            mag_norm: s.mag.norm,
+            mag_dip_deg: s.mag.dip.to_degrees(),
+            mag_ref_norm: s.mag.ref_norm,
+            mag_ref_dip_deg: s.mag.ref_dip.to_degrees(),
+        }
+    }
+
+    /// The strapdown quaternion as a unit quaternion.
+    #[inline]
+    fn gyro_unit(&self) -> UnitQuaternion<T> {
+        match self.params.propagation {
+            Propagation::Exact => UnitQuaternion::new_unchecked(self.state.q_gyro),
+            Propagation::Seed => UnitQuaternion::try_new(self.state.q_gyro).unwrap_or_default(),
+        }
+    }
+
+    /// The raw strapdown quaternion's norm `|q|` (1 up to rounding in exact mode; kept near 1
+    /// by the ε term of eq. 3.26–3.27 in seed mode).
+    pub fn strapdown_norm(&self) -> T {
+        self.state.q_gyro.norm()
+    }
+
+    /// The 6D attitude (body → NED up to heading): gyro and accelerometer only.
+    pub fn quaternion_6d(&self) -> UnitQuaternion<T> {
+        self.state.q_incl * self.gyro_unit()
+    }
+
+    /// Gyroscope step: `gyro` body rate (rad/s), `dt` (s) since the previous sample. Runs the
+    /// pending correction block first when it is complete. Call before
+    /// [`update_acc`](Self::update_acc) and [`update_mag`](Self::update_mag) of the same sample.
+    pub fn update_gyro(&mut self, gyro: Vector3<T>, dt: T) -> UpdateFlags {
+        let mut flags = core::mem::take(&mut self.state.pending);
+        if !dt_is_valid(dt, self.params.max_dt) {
+            flags.insert(UpdateFlags::DT_REJECTED);
+            return flags;
+        }
+        let rel = (dt - self.coeffs.dt).abs();
+        if rel > self.coeffs.dt * T::lit(0.01) {
+            self.correct();
+            self.coeffs = Coefficients::new(&self.params, dt);
+        } else if self.state.blk_n >= self.coeffs.block_len {
+            self.correct();
+        }
+        flags |= core::mem::take(&mut self.state.pending);
+        let s = &mut self.state;
+        s.blk_n += 1;
+        s.blk_time += dt;
+        let Some((g, saturated)) = clamp_gyro(gyro, self.params.gyro_range) else {
+            s.gyro_dev_max = T::MAX;
+            flags.insert(UpdateFlags::GYRO_REJECTED);
+            return flags;
+        };
+        if saturated {
+            flags.insert(UpdateFlags::GYRO_SATURATED);
+            s.gyro_dev_max = T::MAX;
+        } else {
+            let d = (g - s.rest_gyro_ref).norm_squared();
+            if d > s.gyro_dev_max {
+                s.gyro_dev_max = d;
+            }
+        }
+        s.gyro_n += 1;
+        s.gyro_sum += g;
+        let w = g - s.bias.bias;
+        match self.params.propagation {
+            Propagation::Exact => {
+                let q = s.q_gyro * exp_map(w * dt);
+                // One Newton step towards |q| = 1 (no square root): q (3 − |q|²) / 2.
+                let q = q.scale((T::lit(3.0) - q.norm_squared()) * T::HALF);
+                if q.is_finite() {
+                    s.q_gyro = q;
+                } else {
+                    flags.insert(UpdateFlags::STATE_RECOVERED);
+                }
+            }
+            Propagation::Seed => {
+                let q = s.q_gyro.integrate_seed(w, dt);
+                let n2 = q.norm_squared();
+                if n2.is_finite() && n2 > T::lit(0.25) && n2 < T::lit(4.0) {
+                    s.q_gyro = q;
+                } else {
+                    // A step far too large for a first-order scheme: fall back to the exact one.
+                    let q = UnitQuaternion::try_new(s.q_gyro).unwrap_or_default().integrate(w, dt);
+                    s.q_gyro = q.quaternion();
+                    flags.insert(UpdateFlags::STATE_RECOVERED);
+                }
+            }
+        }
+        flags
+    }
+
+    /// Accelerometer step: specific force (m/s², body frame). May be skipped on some samples.
+    pub fn update_acc(&mut self, acc: Vector3<T>) -> UpdateFlags {
+        if !acc.is_usable_direction() || !(acc.amax() <= self.params.acc_max) {
+            return UpdateFlags::ACCEL_REJECTED;
+        }
+        let q = self.gyro_unit();
+        let s = &mut self.state;
+        let d = (acc - s.rest_acc_ref).norm_squared();
+        if d > s.acc_dev_max {
+            s.acc_dev_max = d;
+        }
+        s.acc_n += 1;
+        s.acc_sum_body += acc;
+        s.acc_sum_s += q.rotate(acc);
+        UpdateFlags::NONE
+    }
+
+    /// Magnetometer step: field in the body frame (any unit). May arrive at a lower rate.
+    pub fn update_mag(&mut self, mag: Vector3<T>) -> UpdateFlags {
+        if !mag.is_usable_direction() {
+            return UpdateFlags::MAG_REJECTED;
+        }
+        let scale = mag.amax();
+        let dir = mag / scale;
+        let norm = dir.norm() * scale;
+        if !norm.is_finite() || !(norm > T::ZERO) {
+            return UpdateFlags::MAG_REJECTED;
+        }
+        let q = self.gyro_unit();
+        let s = &mut self.state;
+        s.mag_s = q.rotate(dir);
+        s.mag_s_norm = norm;
+        s.mag_fresh = true;
+        UpdateFlags::NONE
+    }
+
+    /// Runs the slow path on the accumulated block, if any.
+    fn correct(&mut self) {
+        if self.state.blk_n == 0 {
+            return;
+        }
+        let p = self.params;
+        let k = self.coeffs;
+        let q_gyro = self.gyro_unit();
+        let s = &mut self.state;
+        let block_time = s.blk_time;
+        let startup = s.blocks < k.startup_blocks;
+        let first = s.blocks == 0;
+
+        // Rest detection on the block: every sample close to the references.
+        let bias_max = p.bias_max;
+        let mut gyro_mean = Vector3::zeros();
+        if s.gyro_n > 0 {
+            gyro_mean = s.gyro_sum / T::lit(s.gyro_n as f64);
+        }
+        let have_acc = s.acc_n > 0;
+        if s.gyro_n > 0 && have_acc {
+            let acc_mean = s.acc_sum_body / T::lit(s.acc_n as f64);
+            let still = s.gyro_dev_max < k.rest_th_sq.0
+                && s.acc_dev_max < k.rest_th_sq.1
+                && s.rest_gyro_ref.amax() <= bias_max
+                && !first;
+            if still {
+                s.rest_time += block_time;
+            } else {
+                s.rest_time = T::ZERO;
+            }
+            s.rest = p.rest_bias && s.rest_time >= p.rest_min_time;
+            if first {
+                s.rest_gyro_ref = gyro_mean;
+                s.rest_acc_ref = acc_mean;
+            } else {
+                s.rest_gyro_ref += (gyro_mean - s.rest_gyro_ref) * k.rest_ref_gain;
+                s.rest_acc_ref += (acc_mean - s.rest_acc_ref) * k.rest_ref_gain;
+            }
+        } else {
+            s.rest_time = T::ZERO;
+            s.rest = false;
+        }
+
+        // Inclination correction from the low-passed accelerometer in S.
+        s.last_acc_used = false;
+        let mut corr_rate = None;
+        if have_acc {
+            let a_s = s.acc_sum_s / T::lit(s.acc_n as f64);
+            if startup {
+                let n = T::lit((s.blocks + 1) as f64);
+                s.acc_lp.y += (a_s - s.acc_lp.y) / n;
+                s.acc_lp.v = Vector3::zeros();
+            } else if s.rest {
+                s.acc_lp.step(a_s, &k.acc_lp_rest);
+            } else {
+                s.acc_lp.step(a_s, &k.acc_lp);
+            }
+            if let Some(a6) = s.q_incl.rotate(s.acc_lp.y).try_normalize() {
+                // Shortest rotation taking a6 to "up" (0, 0, −1) in NED.
+                let w = T::ONE - a6.z;
+                let dq = if w > T::lit(1e-6) {
+                    Quaternion::new(w, -a6.y, a6.x, T::ZERO)
+                } else {
+                    Quaternion::new(T::ZERO, T::ONE, T::ZERO, T::ZERO)
+                };
+                if let Some(dq) = UnitQuaternion::try_new(dq) {
+                    if let Some(q) = UnitQuaternion::try_new((dq * s.q_incl).quaternion()) {
+                        s.q_incl = q;
+                        s.last_acc_corr = dq;
+                        s.last_acc_used = true;
+                        // Correction rate (rad/s) about the horizontal axes, small-angle.
+                        let dv = dq.quaternion();
+                        corr_rate = Some(Vector3::new(dv.x, dv.y, T::ZERO) * (T::TWO / block_time));
+                    }
+                }
+            }
+        }
+
+        // Bias estimation.
+        if p.rest_bias || p.motion_bias {
+            s.bias.predict(k.bias_v, k.bias_p0);
+            let q6 = s.q_incl * q_gyro;
+            let r = rows(&q6);
+            let rb = Vector3::new(r[0].dot(s.bias.bias), r[1].dot(s.bias.bias), r[2].dot(s.bias.bias));
+            if first {
+                for (lp, row) in s.r_lp.iter_mut().zip(r) {
+                    lp.y = row;
+                    lp.v = Vector3::zeros();
+                }
+                s.rb_lp.y = rb;
+                s.rb_lp.v = Vector3::zeros();
+            } else {
+                for (lp, row) in s.r_lp.iter_mut().zip(r) {
+                    lp.step(row, &k.acc_lp);
+                }
+                s.rb_lp.step(rb, &k.acc_lp);
+            }
+            if s.rest && p.rest_bias && s.gyro_n > 0 {
+                s.bias.update_direct(gyro_mean, k.bias_rest_w, bias_max);
+            } else if p.motion_bias && !startup {
+                if let Some(c) = corr_rate {
+                    let h = Matrix3::from_rows(s.r_lp[0].y, s.r_lp[1].y, s.r_lp[2].y);
+                    let hb = h * s.bias.bias;
+                    let e = Vector3::new(s.rb_lp.y.x - c.x - hb.x, s.rb_lp.y.y - c.y - hb.y, -hb.z);
+                    let w = Vector3::new(k.bias_motion_w, k.bias_motion_w, k.bias_vertical_w);
+                    s.bias.update(&h, e, w, bias_max);
+                }
+            }
+        }
+
+        // Heading correction from the magnetometer.
+        s.mag_period += block_time;
+        s.last_mag_used = false;
+        if s.mag_fresh {
+            s.mag_fresh = false;
+            let period = s.mag_period;
+            s.mag_period = T::ZERO;
+            let m6 = s.q_incl.rotate(s.mag_s);
+            let norm = s.mag_s_norm;
+            let dip = m6.z.asin_clamped();
+            let m = &mut s.mag;
+            let learning = m.count < k.startup_blocks.max(1);
+            m.count = m.count.saturating_add(1);
+            let cnt = T::lit(m.count as f64);
+            if m.count == 1 {
+                m.norm = norm;
+                m.dip = dip;
+            } else {
+                let g = first_order_gain(period, p.mag_current_tau);
+                m.norm = m.norm + (norm - m.norm) * g;
+                m.dip = m.dip + (dip - m.dip) * g;
+            }
+            let mut gain = first_order_gain(period, p.tau_mag);
+            if p.mag_rejection {
+                if learning {
+                    // The reference is the mean field of the start-up phase.
+                    m.ref_norm = m.ref_norm + (m.norm - m.ref_norm) / cnt;
+                    m.ref_dip = m.ref_dip + (m.dip - m.ref_dip) / cnt;
+                    m.cand_norm = m.ref_norm;
+                    m.cand_dip = m.ref_dip;
+                    m.disturbed = false;
+                } else {
+                    let ref_gain = first_order_gain(period, p.mag_ref_tau);
+                    let near = |n: T, d: T| (m.norm - n).abs() < p.mag_norm_th * n && (m.dip - d).abs() < p.mag_dip_th;
+                    if near(m.ref_norm, m.ref_dip) {
+                        m.undisturbed_time += period;
+                        if m.undisturbed_time >= p.mag_min_undisturbed_time {
+                            m.disturbed = false;
+                            m.ref_norm = m.ref_norm + (m.norm - m.ref_norm) * ref_gain;
+                            m.ref_dip = m.ref_dip + (m.dip - m.ref_dip) * ref_gain;
+                        }
+                    } else {
+                        m.undisturbed_time = T::ZERO;
+                        m.disturbed = true;
+                    }
+                    // A new homogeneous field: stable for long enough while moving.
+                    if near(m.cand_norm, m.cand_dip) {
+                        if (s.rest_gyro_ref - s.bias.bias).norm() >= p.mag_new_min_gyro {
+                            m.cand_time += period;
+                        }
+                        m.cand_norm = m.cand_norm + (m.norm - m.cand_norm) * ref_gain;
+                        m.cand_dip = m.cand_dip + (m.dip - m.cand_dip) * ref_gain;
+                        if m.disturbed && m.cand_time >= p.mag_new_time {
+                            m.ref_norm = m.cand_norm;
+                            m.ref_dip = m.cand_dip;
+                            m.disturbed = false;
+                            m.undisturbed_time = p.mag_min_undisturbed_time;
+                        }
+                    } else {
+                        m.cand_time = T::ZERO;
+                        m.cand_norm = m.norm;
+                        m.cand_dip = m.dip;
+                    }
+                    if m.disturbed {
+                        if m.reject_time <= p.mag_max_rejection_time {
+                            m.reject_time += period;
+                            gain = T::ZERO;
+                        } else {
+                            gain /= p.mag_rejection_factor.max(T::ONE);
+                        }
+                    } else {
+                        m.reject_time = (m.reject_time - p.mag_rejection_factor * period).max(T::ZERO);
+                    }
+                }
+            }
+            if learning {
+                // Fast initial alignment: at least the running-mean gain 1/N.
+                gain = gain.max(T::ONE / cnt);
+            }
+            if m6.x != T::ZERO || m6.y != T::ZERO {
+                let err = wrap_pi(-(m6.y.atan2(m6.x)) - s.delta);
+                let step = err * gain;
+                s.delta = wrap_pi(s.delta + step);
+                s.last_mag_corr = step;
+                s.last_mag_used = gain > T::ZERO;
+            }
+        }
+
+        s.q_corr = yaw_quat(s.delta) * s.q_incl;
+        s.blocks = s.blocks.saturating_add(1);
+
+        // Never let a non-finite value survive.
+        let ok = s.q_corr.quaternion().is_finite()
+            && s.acc_lp.y.is_finite()
+            && s.acc_lp.v.is_finite()
+            && s.bias.bias.is_finite()
+            && s.rb_lp.y.is_finite()
+            && s.r_lp.iter().all(|l| l.y.is_finite() && l.v.is_finite())
+            && s.mag.norm.is_finite()
+            && s.mag.dip.is_finite();
+        if !ok {
+            let keep_gyro = s.q_gyro;
+            *s = State::new(k.bias_p0);
+            s.q_gyro = keep_gyro;
+            s.pending = UpdateFlags::STATE_RECOVERED;
+        }
+
+        s.blk_n = 0;
+        s.blk_time = T::ZERO;
+        s.gyro_n = 0;
+        s.gyro_sum = Vector3::zeros();
+        s.gyro_dev_max = T::ZERO;
+        s.acc_n = 0;
+        s.acc_sum_s = Vector3::zeros();
+        s.acc_sum_body = Vector3::zeros();
+        s.acc_dev_max = T::ZERO;
+    }
+
+    /// Flags describing the current state (rest, disturbance, start-up).
+    fn status_flags(&self) -> UpdateFlags {
+        let mut f = UpdateFlags::NONE;
+        if self.state.rest {
+            f.insert(UpdateFlags::REST);
+        }
+        if self.state.mag.disturbed {
+            f.insert(UpdateFlags::MAG_DISTURBED);
+        }
+        if self.state.blocks < self.coeffs.startup_blocks {
+            f.insert(UpdateFlags::INITIALISING);
+        }
+        f
+    }
+}
+
+impl<T: Real> Estimator<T> for QuatAhrs<T> {
+    fn update(&mut self, gyro: Vector3<T>, accel: Vector3<T>, mag: Option<Vector3<T>>, dt: T) -> UpdateFlags {
+        let mut flags = self.update_gyro(gyro, dt);
+        if flags.contains(UpdateFlags::DT_REJECTED) {
+            return flags | self.status_flags();
+        }
+        flags |= self.update_acc(accel);
+        if let Some(m) = mag {
+            // One magnetometer sample per block is enough (the heading correction runs once per
+            // block): take the first, and refresh it with the block's last one.
+            if !self.state.mag_fresh || self.state.blk_n >= self.coeffs.block_len {
+                flags |= self.update_mag(m);
+            } else if !m.is_usable_direction() {
+                flags |= UpdateFlags::MAG_REJECTED;
+            }
+        }
+        let s = &self.state;
+        if s.mag.disturbed && mag.is_some() {
+            flags.insert(UpdateFlags::MAG_IGNORED);
+        }
+        flags | self.status_flags()
+    }
+
+    fn quaternion(&self) -> UnitQuaternion<T> {
+        let q = self.state.q_corr * self.gyro_unit();
+        match self.params.propagation {
+            Propagation::Exact => q,
+            Propagation::Seed => UnitQuaternion::try_new(q.quaternion()).unwrap_or_default(),
+        }
+    }
+
+    fn reset(&mut self) {
+        self.state = State::new(self.coeffs.bias_p0);
+    }
+}
