@@ -1,0 +1,220 @@
+//! Evaluates parameter sets of `archytas-quat` over BROAD (and VQF for reference) and runs a
+//! small coordinate descent.
+//!
+//! ```text
+//! cargo run --release -p archytas-quat --example tune -- DIR eval [key=value ...]
+//! cargo run --release -p archytas-quat --example tune -- DIR vqf
+//! cargo run --release -p archytas-quat --example tune -- DIR descent key1,key2 [key=value ...]
+//! ```
+
+use archytas_cli::log::{expand_inputs, read_log, Log};
+use archytas_cli::metrics::evaluate;
+use archytas_math::{Estimator, Frame, Vector3};
+use archytas_quat::{Params, Propagation, QuatAhrs};
+use rayon::prelude::*;
+use std::path::PathBuf;
+
+fn set(p: &mut Params<f64>, key: &str, v: f64) -> bool {
+    let d = v.to_radians();
+    match key {
+        "tau_acc" => p.tau_acc = v,
+        "tau_mag" => p.tau_mag = v,
+        "period" => p.correction_period = v,
+        "startup" => p.startup_time = v,
+        "rest_bias" => p.rest_bias = v != 0.0,
+        "motion_bias" => p.motion_bias = v != 0.0,
+        "mag_rejection" => p.mag_rejection = v != 0.0,
+        "seed" => p.propagation = if v != 0.0 { Propagation::Seed } else { Propagation::Exact },
+        "bias_sigma_init" => p.bias_sigma_init = d,
+        "bias_rw" => p.bias_random_walk = d,
+        "bias_max" => p.bias_max = d,
+        "rest_noise" => p.rest_gyro_noise = d,
+        "motion_noise" => p.motion_bias_noise = d,
+        "vert" => p.vertical_bias_forgetting = v,
+        "rest_gyro_th" => p.rest_gyro_th = d,
+        "rest_acc_th" => p.rest_acc_th = v,
+        "rest_min_time" => p.rest_min_time = v,
+        "rest_tau" => p.rest_filter_tau = v,
+        "tau_acc_rest" => p.tau_acc_rest = v,
+        "mag_norm_th" => p.mag_norm_th = v,
+        "mag_dip_th" => p.mag_dip_th = d,
+        "mag_cur_tau" => p.mag_current_tau = v,
+        "mag_ref_tau" => p.mag_ref_tau = v,
+        "mag_new_time" => p.mag_new_time = v,
+        "mag_new_min_gyro" => p.mag_new_min_gyro = d,
+        "mag_min_undist" => p.mag_min_undisturbed_time = v,
+        "mag_max_rej" => p.mag_max_rejection_time = v,
+        "mag_rej_factor" => p.mag_rejection_factor = v,
+        _ => return false,
+    }
+    true
+}
+
+fn get(p: &Params<f64>, key: &str) -> f64 {
+    let mut q = *p;
+    // Find the value by probing: set returns the field; read it back via a match.
+    let r = |x: f64| x.to_degrees();
+    match key {
+        "tau_acc" => p.tau_acc,
+        "tau_mag" => p.tau_mag,
+        "period" => p.correction_period,
+        "startup" => p.startup_time,
+        "bias_sigma_init" => r(p.bias_sigma_init),
+        "bias_rw" => r(p.bias_random_walk),
+        "bias_max" => r(p.bias_max),
+        "rest_noise" => r(p.rest_gyro_noise),
+        "motion_noise" => r(p.motion_bias_noise),
+        "vert" => p.vertical_bias_forgetting,
+        "rest_gyro_th" => r(p.rest_gyro_th),
+        "rest_acc_th" => p.rest_acc_th,
+        "rest_min_time" => p.rest_min_time,
+        "rest_tau" => p.rest_filter_tau,
+        "tau_acc_rest" => p.tau_acc_rest,
+        "mag_norm_th" => p.mag_norm_th,
+        "mag_dip_th" => r(p.mag_dip_th),
+        "mag_cur_tau" => p.mag_current_tau,
+        "mag_ref_tau" => p.mag_ref_tau,
+        "mag_new_time" => p.mag_new_time,
+        "mag_new_min_gyro" => r(p.mag_new_min_gyro),
+        "mag_min_undist" => p.mag_min_undisturbed_time,
+        "mag_max_rej" => p.mag_max_rejection_time,
+        "mag_rej_factor" => p.mag_rejection_factor,
+        _ => {
+            q.tau_acc = f64::NAN;
+            q.tau_acc
+        }
+    }
+}
+
+#[derive(Clone, Copy, Default)]
+struct Score {
+    total: f64,
+    heading: f64,
+    incl: f64,
+}
+
+fn run_quat(log: &Log, p: &Params<f64>, no_mag: bool) -> Score {
+    let mut f = QuatAhrs::new(*p, log.dt(0));
+    let mut est = Vec::with_capacity(log.rows.len());
+    for (i, r) in log.rows.iter().enumerate() {
+        let mag = (!no_mag).then(|| Vector3::from(r.mag));
+        f.update(Vector3::from(r.gyr), Vector3::from(r.acc), mag, log.dt(i));
+        est.push(Frame::Enu.attitude_from_ned(f.quaternion()).to_array());
+    }
+    let m = evaluate(log, &est);
+    Score {
+        total: m.total_deg,
+        heading: m.heading_deg,
+        incl: m.inclination_deg,
+    }
+}
+
+fn run_vqf(log: &Log) -> (Score, Score) {
+    let mut v = vqf_rs::VQF::new(log.dt(0), None, None, None);
+    let mut e9 = Vec::with_capacity(log.rows.len());
+    let mut e6 = Vec::with_capacity(log.rows.len());
+    for r in &log.rows {
+        v.update(r.gyr, r.acc, Some(r.mag));
+        let q = v.quat_9d();
+        e9.push([q.0, q.1, q.2, q.3]);
+        let q = v.quat_6d();
+        e6.push([q.0, q.1, q.2, q.3]);
+    }
+    let a = evaluate(log, &e9);
+    let b = evaluate(log, &e6);
+    (
+        Score {
+            total: a.total_deg,
+            heading: a.heading_deg,
+            incl: a.inclination_deg,
+        },
+        Score {
+            total: b.total_deg,
+            heading: b.heading_deg,
+            incl: b.inclination_deg,
+        },
+    )
+}
+
+fn mean(s: &[Score]) -> Score {
+    let n = s.len() as f64;
+    Score {
+        total: s.iter().map(|x| x.total).sum::<f64>() / n,
+        heading: s.iter().map(|x| x.heading).sum::<f64>() / n,
+        incl: s.iter().map(|x| x.incl).sum::<f64>() / n,
+    }
+}
+
+fn eval_all(logs: &[Log], p: &Params<f64>) -> Vec<Score> {
+    logs.par_iter().map(|l| run_quat(l, p, false)).collect()
+}
+
+fn objective(m: &Score) -> f64 {
+    m.total + 2.0 * m.incl
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let dir = PathBuf::from(&args[0]);
+    let mode = args[1].as_str();
+    let paths = expand_inputs(&[dir]).expect("inputs");
+    let logs: Vec<Log> = paths.par_iter().map(|p| read_log(p).expect("log")).collect();
+    let mut p = Params::<f64>::default();
+    let rest_args = if mode == "descent" { &args[3..] } else { &args[2..] };
+    for kv in rest_args {
+        let (k, v) = kv.split_once('=').expect("key=value");
+        assert!(set(&mut p, k, v.parse().expect("number")), "unknown key {k}");
+    }
+    match mode {
+        "vqf" => {
+            let r: Vec<(Score, Score)> = logs.par_iter().map(run_vqf).collect();
+            for (l, (a, b)) in logs.iter().zip(&r) {
+                println!("{:48} {:7.3} {:7.3} {:7.3}   6D incl {:7.3}", l.name, a.total, a.heading, a.incl, b.incl);
+            }
+            let a = mean(&r.iter().map(|x| x.0).collect::<Vec<_>>());
+            let b = mean(&r.iter().map(|x| x.1).collect::<Vec<_>>());
+            println!("VQF mean 9D total {:.3} heading {:.3} incl {:.3}; 6D incl {:.3}", a.total, a.heading, a.incl, b.incl);
+        }
+        "eval" => {
+            let r = eval_all(&logs, &p);
+            for (l, s) in logs.iter().zip(&r) {
+                println!("{:48} {:7.3} {:7.3} {:7.3}", l.name, s.total, s.heading, s.incl);
+            }
+            let m = mean(&r);
+            let r6: Vec<Score> = logs.par_iter().map(|l| run_quat(l, &p, true)).collect();
+            let m6 = mean(&r6);
+            println!("mean 9D total {:.3} heading {:.3} incl {:.3}; 6D incl {:.3}", m.total, m.heading, m.incl, m6.incl);
+        }
+        "descent" => {
+            let keys: Vec<&str> = args[2].split(',').collect();
+            let mut best = mean(&eval_all(&logs, &p));
+            println!("start J {:.4} ({:.3}/{:.3})", objective(&best), best.total, best.incl);
+            for round in 0..2 {
+                for k in &keys {
+                    for f in [0.5, 2.0, 0.75, 1.33] {
+                        let mut q = p;
+                        let v = get(&p, k) * f;
+                        set(&mut q, k, v);
+                        let m = mean(&eval_all(&logs, &q));
+                        let better = objective(&m) < objective(&best) - 1e-4;
+                        println!(
+                            "r{round} {k}={v:.5}: J {:.4} ({:.3}/{:.3}/{:.3}){}",
+                            objective(&m),
+                            m.total,
+                            m.heading,
+                            m.incl,
+                            if better { " *" } else { "" }
+                        );
+                        if better {
+                            best = m;
+                            p = q;
+                        }
+                    }
+                }
+            }
+            let shown: Vec<String> = keys.iter().map(|k| format!("{k}={:.5}", get(&p, k))).collect();
+            println!("best J {:.4} ({:.3}/{:.3}/{:.3}) {}", objective(&best), best.total, best.heading, best.incl, shown.join(" "));
+        }
+        _ => panic!("mode: eval | vqf | descent"),
+    }
+}
