@@ -60,7 +60,7 @@ pub fn white_noise_jerk_q<T: RealField + Copy>(dt: T, jerk_psd: T) -> Matrix6<T>
     q
 }
 
-/// The position measurement matrix H = [[1,0,0,0,0,0],[0,1,0,0,0,0]] (seed §6).
+/// The position measurement matrix H = `[[1,0,0,0,0,0],[0,1,0,0,0,0]]` (seed §6).
 pub fn position_h<T: RealField + Copy>() -> Matrix2x6<T> {
     let mut h = Matrix2x6::zeros();
     h[(0, 0)] = T::one();

@@ -6,10 +6,12 @@
 //! down = −(h − h₀), with the WGS-84 meridian radius M₀ = a(1 − e²)/(1 − e² sin²φ₀)^{3/2} and prime-vertical
 //! radius N = a/√(1 − e² sin²φ). Against the exact tangent-plane NED frame (via ECEF) the error grows as d²/(2R)
 //! with the distance d from the origin: the earth's surface drops below the tangent plane by d²/(2R) ≈ 7.8 cm at
-//! 1 km and 7.8 m at 10 km (the down axis), and meridian convergence adds up to tan φ₀ · e²/(2R) to north for an
-//! east offset e; the horizontal error from the meridian radius approximation (M taken at φ₀) is third order,
-//! ~1 mm at 10 km. The test `flat_earth_error_grows_as_d2_over_2r` measures these against an exact ECEF
-//! transcription: ≤ 0.1 m within 1 km, ≤ 10 m within 10 km at 45° latitude.
+//! 1 km and 7.8 m at 10 km (the down axis), and meridian convergence adds tan φ₀ · e²/(2R) to north for an east
+//! offset e (as much again as the drop at 45°); taking the meridian radius at φ₀ for the whole area costs 0.8 mm at
+//! 1 km and 7.5 cm at 10 km due north. The test `flat_earth_error_grows_as_d2_over_2r` measures these against an exact
+//! ECEF transcription at 45° latitude: 0.8 mm at 100 m, 7.9 cm at 1 km, 7.87 m at 10 km, horizontal and vertical
+//! alike, and checks the down error against d²/(2R) to 1 %. Within a few kilometres, well under the seed's ≈ 10 m
+//! GPS error.
 
 use nalgebra::{RealField, Vector2, Vector3};
 

@@ -1,4 +1,5 @@
 //! The seed's filters against independent transcriptions and hand-derived values (seed §6).
+#![allow(clippy::needless_range_loop)] // the transcription indexes like the MATLAB it copies
 
 use archytas_kalman::{
     ca_transition, seed_transition, white_noise_jerk_q, Axis3, CaConfig, PositionFilter, ScalarKalman, ScalarPreset,

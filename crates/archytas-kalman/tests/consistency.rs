@@ -1,0 +1,227 @@
+//! Statistical consistency (NEES/NIS), Joseph vs short covariance forms, and outlier gating.
+
+use archytas_kalman::{
+    ca_transition, position_h, white_noise_jerk_q, CaConfig, Confidence, CovarianceUpdate, Gate, KalmanError,
+    KalmanFilter, PositionFilter,
+};
+use nalgebra::{Cholesky, Matrix1, Matrix1x2, Matrix2, SMatrix, SVector, Vector1, Vector2};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Wilson–Hilferty approximation of the chi-square quantile with `k` degrees of freedom at standard-normal `z`.
+fn chi2_quantile(k: f64, z: f64) -> f64 {
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+fn normal_vec<const N: usize>(rng: &mut StdRng) -> SVector<f64, N> {
+    SVector::from_fn(|_, _| StandardNormal.sample(rng))
+}
+
+#[test]
+fn wilson_hilferty_matches_the_gate_table() {
+    // Sanity of the test helper against the tabulated quantiles (WH is accurate to ~1 % at low dof).
+    for dof in 1..=6 {
+        let wh = chi2_quantile(dof as f64, 1.644_854);
+        let table = archytas_kalman::chi_square_quantile(dof, Confidence::P95).unwrap();
+        assert!((wh / table - 1.0).abs() < 0.03, "dof {dof}: {wh} vs {table}");
+    }
+}
+
+#[test]
+fn monte_carlo_nees_and_nis_stay_in_95_percent_bounds() {
+    // Constant-acceleration tracks simulated from the filter's own model: x₀ ~ N(x̂₀, P₀), w ~ N(0, Q), v ~ N(0, R).
+    let (dt, psd, sigma) = (0.5, 0.5, 3.0);
+    let f = ca_transition::<f64>(dt);
+    let q = white_noise_jerk_q::<f64>(dt, psd);
+    let h = position_h::<f64>();
+    let r = Matrix2::identity() * (sigma * sigma);
+    let p0 = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from([100.0, 100.0, 4.0, 4.0, 1.0, 1.0]));
+    let lq = Cholesky::new(q).unwrap().l();
+    let lp0 = Cholesky::new(p0).unwrap().l();
+    let (runs, steps) = (100, 80);
+    let mut nees = vec![0.0; steps];
+    let mut nis = vec![0.0; steps];
+    let mut rng = StdRng::seed_from_u64(2013);
+    for _ in 0..runs {
+        let x_hat0 = SVector::<f64, 6>::from([10.0, -5.0, 1.0, 2.0, 0.0, 0.1]);
+        let mut truth = x_hat0 + lp0 * normal_vec::<6>(&mut rng);
+        let mut kf = KalmanFilter::new(x_hat0, p0).unwrap();
+        for k in 0..steps {
+            truth = f * truth + lq * normal_vec::<6>(&mut rng);
+            let z = h * truth + normal_vec::<2>(&mut rng) * sigma;
+            kf.predict(&f, &q).unwrap();
+            let info = kf.update(&z, &h, &r).unwrap();
+            let e = truth - kf.state();
+            nees[k] += e.dot(&(kf.covariance().try_inverse().unwrap() * e)) / runs as f64;
+            nis[k] += info.nis / runs as f64;
+        }
+    }
+    // Per-step run averages: runs·n·avg ~ χ²(runs·n); two-sided 95 % interval.
+    for (name, avg, n) in [("NEES", &nees, 6.0), ("NIS", &nis, 2.0)] {
+        let dof = runs as f64 * n;
+        let lo = chi2_quantile(dof, -1.959_964) / runs as f64;
+        let hi = chi2_quantile(dof, 1.959_964) / runs as f64;
+        let inside = avg.iter().filter(|v| (lo..=hi).contains(*v)).count();
+        assert!(
+            inside as f64 >= 0.9 * steps as f64,
+            "{name}: {inside}/{steps} steps in [{lo:.3}, {hi:.3}]"
+        );
+        // The grand mean averages over steps too, so its spread is at most that of one step's average.
+        let mean = avg.iter().sum::<f64>() / steps as f64;
+        assert!(mean > lo && mean < hi, "{name} mean {mean} not in [{lo}, {hi}]");
+        println!("{name}: mean {mean:.3} (expected {n}), {inside}/{steps} steps in [{lo:.3}, {hi:.3}]");
+    }
+}
+
+#[test]
+fn monte_carlo_detects_a_mis_tuned_filter() {
+    // The same check fails when the filter believes R is 10× too small: the check can fail.
+    let (dt, psd, sigma) = (0.5, 0.5, 3.0);
+    let f = ca_transition::<f64>(dt);
+    let q = white_noise_jerk_q::<f64>(dt, psd);
+    let h = position_h::<f64>();
+    let r_wrong = Matrix2::identity() * (sigma * sigma / 10.0);
+    let lq = Cholesky::new(q).unwrap().l();
+    let mut rng = StdRng::seed_from_u64(5);
+    let mut nis = 0.0;
+    let (runs, steps) = (50, 60);
+    for _ in 0..runs {
+        let mut truth = SVector::<f64, 6>::zeros();
+        let mut kf = KalmanFilter::new(SVector::zeros(), SMatrix::identity() * 1e-9).unwrap();
+        for _ in 0..steps {
+            truth = f * truth + lq * normal_vec::<6>(&mut rng);
+            let z = h * truth + normal_vec::<2>(&mut rng) * sigma;
+            kf.predict(&f, &q).unwrap();
+            nis += kf.update(&z, &h, &r_wrong).unwrap().nis / (runs * steps) as f64;
+        }
+    }
+    let hi = chi2_quantile(runs as f64 * 2.0, 1.959_964) / runs as f64;
+    assert!(nis > 2.0 * hi, "NIS {nis} should be far above {hi}");
+}
+
+fn random_run(form: CovarianceUpdate, seed: u64) -> Vec<(SVector<f64, 6>, SMatrix<f64, 6, 6>)> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut kf = PositionFilter::<f64>::new(CaConfig {
+        dt: 0.2,
+        covariance_update: form,
+        ..CaConfig::default()
+    })
+    .unwrap();
+    (0..200)
+        .map(|k| {
+            let t = k as f64 * 0.2;
+            let z = Vector2::new(5.0 * t, 2.0 * t * t) + normal_vec::<2>(&mut rng) * 5.0;
+            kf.step(z).unwrap();
+            (*kf.filter().state(), *kf.filter().covariance())
+        })
+        .collect()
+}
+
+#[test]
+fn joseph_and_short_forms_agree_when_well_conditioned() {
+    let joseph = random_run(CovarianceUpdate::Joseph, 3);
+    let short = random_run(CovarianceUpdate::Short, 3);
+    let mut worst: f64 = 0.0;
+    for ((xj, pj), (xs, ps)) in joseph.iter().zip(&short) {
+        worst = worst.max((xj - xs).amax() / (1.0 + xj.amax()));
+        worst = worst.max((pj - ps).amax() / pj.amax());
+    }
+    assert!(worst < 1e-9, "relative difference {worst}");
+}
+
+/// 2-state constant-velocity model in f32, huge prior (10⁶ m²), very precise position measurements (R = 10⁻⁶ m²).
+fn ill_conditioned(form: CovarianceUpdate) -> (Result<(), KalmanError>, bool, Matrix2<f32>) {
+    let mut kf = KalmanFilter::<f32, 2>::new(Vector2::zeros(), Matrix2::identity() * 1e6)
+        .unwrap()
+        .with_covariance_update(form);
+    let f = Matrix2::new(1.0, 1.0, 0.0, 1.0);
+    let qv = 1e-6;
+    let q = Matrix2::new(qv / 3.0, qv / 2.0, qv / 2.0, qv);
+    let h = Matrix1x2::new(1.0, 0.0);
+    let r = Matrix1::new(1e-6);
+    let mut diag_positive = true;
+    for k in 0..200 {
+        let step = kf
+            .predict(&f, &q)
+            .and_then(|_| kf.update(&Vector1::new(0.5 * k as f32), &h, &r).map(|_| ()));
+        if step.is_err() {
+            return (step, diag_positive, *kf.covariance());
+        }
+        diag_positive &= kf.covariance()[(0, 0)] > 0.0 && kf.covariance()[(1, 1)] > 0.0;
+    }
+    (Ok(()), diag_positive, *kf.covariance())
+}
+
+#[test]
+fn joseph_form_stays_positive_definite_where_the_short_form_breaks() {
+    let (result, diag_positive, p) = ill_conditioned(CovarianceUpdate::Joseph);
+    assert_eq!(result, Ok(()));
+    assert!(diag_positive);
+    assert!(Cholesky::new(p).is_some(), "Joseph P not PD: {p}");
+    let (result, diag_positive, p) = ill_conditioned(CovarianceUpdate::Short);
+    assert!(
+        result == Err(KalmanError::NotPositiveDefinite) || !diag_positive,
+        "short form survived: {p}"
+    );
+}
+
+#[test]
+fn gate_rejects_a_100_m_gps_outlier_without_a_jump() {
+    let gate = Gate::chi_square(2, Confidence::P99).unwrap();
+    let run = |use_gate: bool| {
+        let mut rng = StdRng::seed_from_u64(17);
+        let mut kf = PositionFilter::<f64>::new(CaConfig {
+            position_sigma: 3.0,
+            ..CaConfig::default()
+        })
+        .unwrap();
+        let mut jump: f64 = 0.0;
+        let mut gated_steps = Vec::new();
+        for k in 0..120 {
+            let t = k as f64;
+            let mut z = Vector2::new(8.0 * t, 3.0 * t) + normal_vec::<2>(&mut rng) * 3.0;
+            if k == 80 {
+                z.x += 100.0;
+            }
+            kf.predict().unwrap();
+            let predicted = kf.output();
+            let info = kf.update(z, use_gate.then_some(gate)).unwrap();
+            if info.gated {
+                gated_steps.push(k);
+                assert_eq!(kf.output(), predicted);
+            }
+            if k == 80 {
+                jump = (kf.output() - Vector2::new(8.0 * t, 3.0 * t)).norm();
+            }
+        }
+        (jump, gated_steps)
+    };
+    let (jump, gated) = run(true);
+    assert_eq!(gated, vec![80]);
+    assert!(jump < 5.0, "estimate error at the outlier {jump} m");
+    let (jump_ungated, _) = run(false);
+    assert!(
+        jump_ungated > 20.0,
+        "without the gate the outlier pulls {jump_ungated} m"
+    );
+}
+
+#[test]
+fn failed_update_leaves_the_state_untouched() {
+    let mut kf = KalmanFilter::<f64, 2>::new(Vector2::new(1.0, 2.0), Matrix2::zeros()).unwrap();
+    let before = kf;
+    // S = H 0 Hᵀ + 0 = 0: not positive definite.
+    let err = kf.update(&Vector1::new(3.0), &Matrix1x2::new(1.0, 0.0), &Matrix1::new(0.0));
+    assert_eq!(err, Err(KalmanError::NotPositiveDefinite));
+    let err = kf.update(&Vector1::new(3.0), &Matrix1x2::new(1.0, 0.0), &Matrix1::new(-1.0));
+    assert_eq!(err, Err(KalmanError::NotPositiveDefinite));
+    assert_eq!(kf, before);
+    // F P Fᵀ overflows.
+    let mut kf = KalmanFilter::<f64, 2>::new(Vector2::new(1.0, 2.0), Matrix2::identity()).unwrap();
+    let before = kf;
+    let err = kf.predict(&(Matrix2::identity() * 1e200), &Matrix2::identity());
+    assert_eq!(err, Err(KalmanError::NonFiniteResult));
+    assert_eq!(kf, before);
+}
