@@ -9,4 +9,12 @@
 #![no_std]
 #![deny(missing_docs)]
 
+pub mod app;
 pub mod fmt;
+pub mod imu;
+pub mod profile;
+pub mod seed_dcm;
+
+pub use app::{App, Board, Clock, Config, Probe, Serial};
+pub use fmt::Sink;
+pub use profile::{MagProfile, ProfileError, Storage};
