@@ -34,6 +34,14 @@ pub const FILTERS: &[FilterSpec] = &[FilterSpec {
     name: "quat",
     help: "archytas-quat: quaternion AHRS (eq. 3.26-3.28), inertial-frame accelerometer low-pass, bias KF, mag rejection",
     build: |ctx| Box::new(archytas_quat::QuatAhrs::new(archytas_quat::Params::default(), ctx.sample_period)),
+}, FilterSpec {
+    name: "dcm-seed",
+    help: "archytas-dcm seed(): the seed's DCM exactly (Matrix_update, Normalize, Drift_correction, seed gains, §6.3 heading)",
+    build: |_| Box::new(archytas_dcm::Dcm::<f64>::seed()),
+}, FilterSpec {
+    name: "dcm",
+    help: "archytas-dcm tuned(): DCM + PI drift correction, time-constant gains, alignment, bias bound, mag rejection",
+    build: |_| Box::new(archytas_dcm::Dcm::<f64>::tuned()),
 }];
 
 /// The filter called `name`.

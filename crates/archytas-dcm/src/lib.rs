@@ -138,6 +138,18 @@ pub struct DcmParams<T> {
     pub saturation_recovery: T,
     /// Bound on each integrator component (gyro-bias estimate), rad/s.
     pub bias_limit: T,
+    /// Half-width of the accelerometer weight's band, in g: `w = clamp(1 − |1 − |a|/g| / band,
+    /// 0, 1)` (the seed: 0.5, i.e. `1 − 2|1 − |a||`).
+    pub accel_band: T,
+    /// Time constant (s) of a low-pass of the accelerometer in the estimated earth frame
+    /// (linear accelerations average out; the filtered vector is rotated with the corrections
+    /// so that it stays consistent with the DCM). The roll/pitch error is then
+    /// `ā_E·row₀ − ā_N·row₁` (= `Rᵀ(ā × z)`, the seed's `a × row₂` for an unfiltered `ā`).
+    /// `0`: off (the seed).
+    pub accel_lowpass: T,
+    /// Bound on each component of the roll/pitch error used for the correction (sine of an
+    /// angle; the correction rate is then at most `Kp · bound`). `≥ 1`: no bound (the seed).
+    pub max_tilt_error: T,
     /// Anti-windup: the integrator only accumulates while the error is below this (sine of an
     /// angle; `≥ 1` disables the check).
     pub integrate_max_error: T,
@@ -170,6 +182,9 @@ impl<T: Real> DcmParams<T> {
             boost: T::ONE,
             saturation_recovery: T::ZERO,
             bias_limit: T::lit(2000.0 * core::f64::consts::PI / 180.0),
+            accel_band: T::HALF,
+            accel_lowpass: T::ZERO,
+            max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(1e30),
             mag_rejection: None,
             heading_hold: T::MAX,
@@ -194,6 +209,9 @@ impl<T: Real> DcmParams<T> {
             boost: T::lit(10.0),
             saturation_recovery: T::lit(2.0),
             bias_limit: T::lit(0.1),
+            accel_band: T::HALF,
+            accel_lowpass: T::lit(2.0),
+            max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(0.2),
             mag_rejection: Some(MagRejection {
                 learn_time: T::lit(2.0),
@@ -212,6 +230,12 @@ struct Coeffs<T> {
     accel_scale: T,
     /// 1 / (internal units per g).
     inv_gravity: T,
+    /// 1 / accel_band.
+    inv_band: T,
+    /// max_tilt_error in internal units.
+    max_tilt: T,
+    /// 1 / accel_lowpass (0: off).
+    inv_tau_lp: T,
     kp_rp: T,
     ki_rp: T,
     kp_y: T,
@@ -230,6 +254,12 @@ impl<T: Real> Coeffs<T> {
             None => (T::ONE, T::ZERO),
         };
         let positive = |t: T| if t > T::ZERO && t.is_finite() { t } else { T::MAX };
+        let inv_band = T::ONE / positive(p.accel_band);
+        let inv_tau_lp = if p.accel_lowpass > T::ZERO && p.accel_lowpass.is_finite() {
+            T::ONE / p.accel_lowpass
+        } else {
+            T::ZERO
+        };
         match p.gains {
             Gains::Seed {
                 kp_rp,
@@ -239,6 +269,9 @@ impl<T: Real> Coeffs<T> {
             } => Self {
                 accel_scale: -(T::lit(SEED_GRAVITY_COUNTS / SEED_G)),
                 inv_gravity: T::lit(1.0 / SEED_GRAVITY_COUNTS),
+                inv_band,
+                max_tilt: p.max_tilt_error * T::lit(SEED_GRAVITY_COUNTS),
+                inv_tau_lp,
                 kp_rp,
                 ki_rp,
                 kp_y,
@@ -258,6 +291,9 @@ impl<T: Real> Coeffs<T> {
                 Self {
                     accel_scale: -(T::ONE / T::lit(archytas_math::STANDARD_GRAVITY)),
                     inv_gravity: T::ONE,
+                    inv_band,
+                    max_tilt: p.max_tilt_error,
+                    inv_tau_lp,
                     kp_rp,
                     ki_rp: kp_rp / tb,
                     kp_y,
@@ -300,6 +336,9 @@ pub struct Dcm<T: Real> {
     error_rp: Vector3<T>,
     error_course: T,
     accel_weight: T,
+    /// Low-passed accelerometer in the estimated earth frame (internal units); `None` until
+    /// the first sample.
+    accel_earth: Option<Vector3<T>>,
     /// Held heading (cos h, sin h) for [`YawSource::Heading`].
     heading_cs: (T, T),
     /// Held course error for [`YawSource::Horizontal`].
@@ -327,6 +366,7 @@ impl<T: Real> Dcm<T> {
             error_rp: Vector3::zeros(),
             error_course: T::ZERO,
             accel_weight: T::ZERO,
+            accel_earth: None,
             heading_cs: (T::ONE, T::ZERO),
             held_course: T::ZERO,
             hold_left: T::ZERO,
@@ -580,6 +620,11 @@ impl<T: Real> Dcm<T> {
         } else {
             gyro
         };
+        if let (Some(ae), true) = (self.accel_earth, self.params.corrected) {
+            // The correction Ω_P rotates the estimated earth frame by R·Ω_P·dt: rotate ā with it.
+            let th = self.dcm * (self.omega_p * dt);
+            self.accel_earth = Some(ae + th.cross(ae));
+        }
         let v = w * dt;
         let r0 = self.dcm.row(0);
         let r1 = self.dcm.row(1);
@@ -639,9 +684,20 @@ impl<T: Real> Dcm<T> {
         match accel {
             Some(a) => {
                 let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
-                let w = (T::ONE - T::TWO * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
-                let e = a.cross(row2);
+                let w = (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
+                let e = if self.k.inv_tau_lp > T::ZERO {
+                    let ae = self.dcm * a;
+                    let lp = match self.accel_earth {
+                        Some(prev) => prev + (ae - prev) * (dt * self.k.inv_tau_lp).min(T::ONE),
+                        None => ae,
+                    };
+                    self.accel_earth = Some(lp);
+                    self.dcm.row(0) * lp.y - self.dcm.row(1) * lp.x
+                } else {
+                    a.cross(row2)
+                };
                 self.error_rp = e;
+                let e = e.clamp_components(self.k.max_tilt);
                 self.accel_weight = w;
                 if w > T::ZERO {
                     omega_p = e * (self.k.kp_rp * kp_mul * w);
@@ -785,6 +841,7 @@ impl<T: Real> Estimator<T> for Dcm<T> {
         self.error_rp = Vector3::zeros();
         self.error_course = T::ZERO;
         self.accel_weight = T::ZERO;
+        self.accel_earth = None;
         self.heading_cs = (T::ONE, T::ZERO);
         self.held_course = T::ZERO;
         self.hold_left = T::ZERO;
