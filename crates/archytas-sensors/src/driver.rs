@@ -442,8 +442,8 @@ macro_rules! define_drivers {
         /// Driver for an LSM303DLHC / LSM303DLM / LSM303DLH magnetometer on I2C (address 0x1E).
         ///
         /// [`init`](Self::init) checks IRA..IRC = "H43", then writes the cached settings. Cached,
-        /// write-on-change settings as for [`L3g`], except that [`MagMode::Single`] is written every time
-        /// (each write starts one conversion, after which the chip sleeps).
+        /// write-on-change settings as for [`L3g`]; after [`MagMode::Single`] (one conversion) the cache says
+        /// `Sleep`, as the chip does, so every `set_mode(Single)` starts a new conversion.
         #[derive(Debug)]
         pub struct Lsm303Mag<I2C> {
             i2c: I2C,
@@ -512,9 +512,11 @@ macro_rules! define_drivers {
                     io!(self.write_reg(mag_reg::CRB_REG_M, crb))?;
                     self.st.crb = crb;
                 }
-                if force || mr != self.st.mr || config.mode == MagMode::Single {
+                if force || mr != self.st.mr {
                     io!(self.write_reg(mag_reg::MR_REG_M, mr))?;
-                    self.st.mr = mr;
+                    // After a single conversion the chip returns to sleep by itself: cache that, so the next
+                    // `set_mode(Single)` writes again and other setters do not start conversions.
+                    self.st.mr = if config.mode == MagMode::Single { 0x03 } else { mr };
                 }
                 Ok(())
             }
