@@ -63,6 +63,14 @@ pub struct FitOptions {
     /// [`CalibError::InsufficientCoverage`]. Default 0.001 (full yaw with about ±8° of tilt; a
     /// board turned about one axis only stays at the noise level, ≈ (σ/R)²).
     pub min_ratio_sphere: f64,
+    /// Smallest accepted [`MagFit::eigen_gap`] of an ellipsoid (default 10): below it a second
+    /// quadric fits almost as well and the soft iron is not trusted (sphere fallback).
+    pub min_eigen_gap: f64,
+    /// The plausible field strength `(min, max)` in input units, if known (e.g. 20–70 µT for the
+    /// Earth's field): a fit outside fails with [`CalibError::FieldStrengthImplausible`]. A board
+    /// that only translated, without turning, otherwise fits a small sphere to the field's
+    /// spatial variation.
+    pub field_range: Option<(f64, f64)>,
 }
 
 impl Default for FitOptions {
@@ -70,6 +78,8 @@ impl Default for FitOptions {
         Self {
             min_ratio_ellipsoid: 0.01,
             min_ratio_sphere: 0.001,
+            min_eigen_gap: 10.0,
+            field_range: None,
         }
     }
 }
@@ -134,6 +144,13 @@ pub struct MagFit {
     pub field_strength: f64,
     /// First-order RMS radial residual `R/2·rms(f)`, input units.
     pub residual_rms: f64,
+    /// The same residual for the hard-iron-only (sphere) fit, input units: how much the soft
+    /// iron improved the fit.
+    pub sphere_residual_rms: f64,
+    /// Ellipsoid fits: the ratio of the two smallest eigenvalues of the normalised scatter
+    /// matrix, λ₂/λ₁ (large: the quadric is well determined; near 1: a second quadric fits as
+    /// well). 0 for a sphere fit.
+    pub eigen_gap: f64,
     /// Orientation coverage of the samples (after correction).
     pub coverage: Coverage,
     /// Samples used.
@@ -280,6 +297,12 @@ impl MagAccumulator {
             });
         }
         let (c_s, r_s) = sphere(&nz)?;
+        if let Some((lo, hi)) = opts.field_range {
+            let r = nz.sigma * r_s;
+            if !(r >= lo && r <= hi) {
+                return Err(CalibError::FieldStrengthImplausible { got: r });
+            }
+        }
         let cov_s = coverage(&nz.cov, &NMatrix3::identity(), r_s, opts)?;
         if cov_s.verdict == CoverageVerdict::Insufficient {
             return Err(CalibError::InsufficientCoverage {
@@ -296,18 +319,27 @@ impl MagAccumulator {
             m_v: NMatrix3::identity(),
             r_v: r_s,
             rms_f,
+            gap: 0.0,
             coverage: cov_s,
         };
+        let sphere_res = 0.5 * nz.sigma * r_s * rms_f;
         if cov_s.verdict == CoverageVerdict::Full && self.n >= 9 {
             // The ellipsoid must also cover enough after correction and fit better than the sphere
             // (an ill-determined quadric can pass the eigenvalue test and still be far off).
             if let Some(fit) = ellipsoid(&nz, opts) {
-                if fit.coverage.verdict == CoverageVerdict::Full && fit.r_v * fit.rms_f <= sphere.r_v * sphere.rms_f {
-                    return Ok(fit.finish(&nz, self.n));
+                let in_range = opts.field_range.is_none_or(|(lo, hi)| {
+                    let r = nz.sigma * fit.r_v;
+                    r >= lo && r <= hi
+                });
+                if in_range
+                    && fit.coverage.verdict == CoverageVerdict::Full
+                    && fit.r_v * fit.rms_f <= sphere.r_v * sphere.rms_f
+                {
+                    return Ok(fit.finish(&nz, self.n, sphere_res));
                 }
             }
         }
-        Ok(sphere.finish(&nz, self.n))
+        Ok(sphere.finish(&nz, self.n, sphere_res))
     }
 }
 
@@ -317,11 +349,12 @@ struct Solved {
     m_v: NMatrix3<f64>,
     r_v: f64,
     rms_f: f64,
+    gap: f64,
     coverage: Coverage,
 }
 
 impl Solved {
-    fn finish(self, nz: &Normalised, n: u32) -> MagFit {
+    fn finish(self, nz: &Normalised, n: u32, sphere_residual_rms: f64) -> MagFit {
         let b = Vector3::new(
             nz.origin[0] + nz.mu[0] + nz.sigma * self.c_v[0],
             nz.origin[1] + nz.mu[1] + nz.sigma * self.c_v[1],
@@ -346,6 +379,8 @@ impl Solved {
             },
             field_strength: r,
             residual_rms: 0.5 * r * self.rms_f,
+            sphere_residual_rms,
+            eigen_gap: self.gap,
             coverage: self.coverage,
             samples: n,
         }
@@ -439,7 +474,7 @@ fn ellipsoid(nz: &Normalised, opts: &FitOptions) -> Option<Solved> {
     idx.sort_unstable_by(|&a, &b| e.eigenvalues[a].total_cmp(&e.eigenvalues[b]));
     let (l1, l2) = (e.eigenvalues[idx[0]], e.eigenvalues[idx[1]]);
     // A second (near-)null direction: the quadric is not determined by the data.
-    if !(l2 > 2.0 * l1.max(0.0)) || l2 < 1e-12 {
+    if !(l2 > opts.min_eigen_gap.max(1.0) * l1.max(0.0)) || l2 < 1e-12 {
         return None;
     }
     let p = e.eigenvectors.column(idx[0]);
@@ -479,12 +514,14 @@ fn ellipsoid(nz: &Normalised, opts: &FitOptions) -> Option<Solved> {
     if !(r_v.is_finite() && rms_f.is_finite() && m_v.iter().all(|x| x.is_finite()) && c.iter().all(|x| x.is_finite())) {
         return None;
     }
+    let gap = if l1 > 0.0 { l2 / l1 } else { f64::MAX };
     Some(Solved {
         kind: FitKind::Ellipsoid,
         c_v: c,
         m_v,
         r_v,
         rms_f,
+        gap,
         coverage,
     })
 }

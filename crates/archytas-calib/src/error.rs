@@ -26,8 +26,11 @@ pub enum CalibError {
         /// Smallest direction-covariance eigenvalue.
         ratio: f64,
     },
-    /// The fitted quadric is not an ellipsoid (not positive definite).
-    NotEllipsoid,
+    /// The fitted field strength is outside the plausible range given in the options.
+    FieldStrengthImplausible {
+        /// The fitted field strength, input units.
+        got: f64,
+    },
     /// The board was never still long enough during the allowed time.
     NeverStill,
     /// The mean accelerometer reading is not close to gravity along one axis (board not level,
@@ -57,7 +60,10 @@ impl fmt::Display for CalibError {
                  sensor axis ({:.2}, {:.2}, {:.2})",
                 a[0], a[1], a[2]
             ),
-            Self::NotEllipsoid => f.write_str("fitted quadric is not an ellipsoid"),
+            Self::FieldStrengthImplausible { got } => write!(
+                f,
+                "fitted field strength {got:.3} is implausible (a board that translated without turning?)"
+            ),
             Self::NeverStill => f.write_str("the board was never still"),
             Self::NotLevel => f.write_str("accelerometer mean is not gravity along one axis (board not level?)"),
             Self::MissingOrientations { seen } => {

@@ -1,6 +1,6 @@
 //! Hard/soft-iron fit on synthetic data with known truth, noise and partial coverage.
 
-use archytas_calib::{CalibError, CoverageVerdict, FitKind, MagAccumulator, ResidualAccumulator};
+use archytas_calib::{CalibError, CoverageVerdict, FitKind, FitOptions, MagAccumulator, ResidualAccumulator};
 use archytas_math::{UnitQuaternion, Vector3};
 use nalgebra as na;
 use rand::{rngs::StdRng, Rng, SeedableRng};
@@ -139,6 +139,7 @@ fn partial_coverage_still_recovers_within_looser_tolerance() {
     check_matrix(&fit.calibration.matrix, &m, 0.02);
     assert!((fit.field_strength / r - 1.0).abs() < 0.01);
     assert!(fit.residual_rms < 0.35);
+    assert!(fit.eigen_gap >= 10.0 && fit.residual_rms < fit.sphere_residual_rms);
     // Less spread along the vertical (body z) than for a full sphere.
     assert!(
         fit.coverage.eigenvalues[0] < 0.05 && fit.coverage.weakest_axis[2].abs() > 0.9,
@@ -227,6 +228,41 @@ fn degenerate_input_gives_typed_errors() {
     assert_eq!(fit.kind, FitKind::Sphere);
     assert!((fit.calibration.offset - Vector3::new(5.0, -3.0, 7.0)).norm() < 1e-9);
     assert!((fit.field_strength - 40.0).abs() < 1e-9);
+}
+
+#[test]
+fn translation_without_rotation_is_rejected_by_the_field_range() {
+    // Fixed attitude, the field varying by a few µT with position (a lab floor): the samples form
+    // a small blob that a small sphere fits; only the plausible field strength rejects it.
+    let mut rng = StdRng::seed_from_u64(10);
+    let mut acc = MagAccumulator::new();
+    let q = UnitQuaternion::from_axis_angle(Vector3::new(0.3, -0.2, 1.0), 0.7).unwrap();
+    for _ in 0..5000 {
+        let d = Vector3::new(
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-3.0..3.0),
+        );
+        acc.push(raw_sample(q, &mut || 0.0) + d);
+    }
+    let opts = FitOptions {
+        field_range: Some((20.0, 70.0)),
+        ..FitOptions::default()
+    };
+    match acc.fit_with(&opts) {
+        Err(CalibError::FieldStrengthImplausible { got }) => assert!(got < 20.0, "{got}"),
+        other => panic!("{other:?}"),
+    }
+    // Without the prior the fit goes through with a tiny field: the reason for the option.
+    if let Ok(f) = acc.fit() {
+        assert!(f.field_strength < 20.0);
+    }
+    // A real calibration passes the same range.
+    let mut good = MagAccumulator::new();
+    for _ in 0..500 {
+        good.push(raw_sample(random_attitude(&mut rng), &mut || 0.0));
+    }
+    assert_eq!(good.fit_with(&opts).unwrap().kind, FitKind::Ellipsoid);
 }
 
 mod props {

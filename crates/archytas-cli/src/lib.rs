@@ -3,6 +3,7 @@
 //!
 //! Tuning programs and tests use these directly; the binary adds the command line.
 
+pub mod calibrate;
 pub mod filters;
 pub mod log;
 pub mod metrics;

@@ -56,6 +56,9 @@ enum Command {
         #[arg(long, value_parser = parse_frame)]
         frame: Option<Frame>,
     },
+    /// Fit a calibration profile from a log (gyro bias from still parts, magnetometer hard/soft
+    /// iron from the whole log, accelerometer from still faces) and print residuals and coverage.
+    Calibrate(archytas_cli::calibrate::CalibrateArgs),
 }
 
 fn parse_frame(s: &str) -> Result<Frame, String> {
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
             no_mag,
             frame,
         } => eval(logs, &filters, no_mag, frame),
+        Command::Calibrate(args) => archytas_cli::calibrate::command(&args).map_err(Failure),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
