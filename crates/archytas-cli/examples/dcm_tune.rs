@@ -13,7 +13,7 @@
 
 use archytas_cli::log::{expand_inputs, read_log, Log};
 use archytas_cli::metrics::evaluate;
-use archytas_dcm::{Dcm, DcmParams, Gains, MagRejection, YawSource};
+use archytas_dcm::{Dcm, DcmParams, Gains, Integration, MagRejection, YawSource};
 use archytas_math::{Estimator, Frame, Vector3};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -59,6 +59,13 @@ fn set(p: &mut DcmParams<f64>, key: &str, v: f64) {
         "max_err" => p.integrate_max_error = v,
         "band" => p.accel_band = v,
         "lp" => p.accel_lowpass = v,
+        "int" => {
+            p.integration = match v as i32 {
+                0 => Integration::Seed,
+                1 => Integration::SecondOrder,
+                _ => Integration::Exact,
+            }
+        }
         "max_tilt" => p.max_tilt_error = v,
         "norm_tol" => rej.norm_tolerance = v,
         "dip_tol" => rej.dip_tolerance = v,
@@ -135,7 +142,10 @@ fn main() {
             p
         })
         .collect();
-    let results: Vec<[f64; 3]> = jobs.par_iter().map(|&(g, l, nm)| run(&logs[l], params[g], nm)).collect();
+    let results: Vec<[f64; 3]> = jobs
+        .par_iter()
+        .map(|&(g, l, nm)| run(&logs[l], params[g], nm))
+        .collect();
     for (gi, g) in grid.iter().enumerate() {
         let mean = |nm: bool, k: usize| {
             let v: Vec<f64> = jobs

@@ -100,6 +100,20 @@ pub enum YawSource {
     Horizontal,
 }
 
+/// How the DCM is propagated over one step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integration {
+    /// The seed's first-order `R ← R + R·[ω·dt]ₓ` then `Normalize`: a step of angle `φ`
+    /// becomes a rotation by ≈ `atan φ` (an error of ≈ φ³/3 per step).
+    Seed,
+    /// Second order: `R ← R·(I + [v]ₓ + ½[v]ₓ²)`, `v = ω·dt` (row-wise `rᵢ + cᵢ + ½ cᵢ × v`
+    /// with `cᵢ = rᵢ × v`), then `Normalize`. 27 multiplications more than the seed, no
+    /// division, no transcendental.
+    SecondOrder,
+    /// The exact exponential map (Rodrigues: `sin`, `cos`, `sqrt`, one division).
+    Exact,
+}
+
 /// Magnetic-disturbance detection: field norm and dip compared with a reference learned at
 /// start; outside the band the yaw correction pauses.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,6 +134,8 @@ pub struct DcmParams<T> {
     pub gains: Gains<T>,
     /// The yaw reference computed from the magnetometer.
     pub yaw_source: YawSource,
+    /// How the DCM is propagated.
+    pub integration: Integration,
     /// `true`: propagate with `gyro + Ω_I + Ω_P` (the seed's OUTPUTMODE 1); `false`: the raw
     /// gyro (OUTPUTMODE 0, "uncorrected"; the correction terms are still computed).
     pub corrected: bool,
@@ -174,6 +190,7 @@ impl<T: Real> DcmParams<T> {
                 ki_y: T::lit(0.00002),
             },
             yaw_source: YawSource::Heading,
+            integration: Integration::Seed,
             corrected: true,
             max_dt: T::lit(0.5),
             gyro_limit: T::lit(2000.0 * core::f64::consts::PI / 180.0),
@@ -201,6 +218,7 @@ impl<T: Real> DcmParams<T> {
                 tau_bias: T::lit(20.0),
             },
             yaw_source: YawSource::Horizontal,
+            integration: Integration::SecondOrder,
             corrected: true,
             max_dt: T::lit(0.5),
             gyro_limit: T::lit(2000.0 * core::f64::consts::PI / 180.0),
@@ -629,7 +647,18 @@ impl<T: Real> Dcm<T> {
         let r0 = self.dcm.row(0);
         let r1 = self.dcm.row(1);
         let r2 = self.dcm.row(2);
-        self.dcm = Matrix3::from_rows(r0 + r0.cross(v), r1 + r1.cross(v), r2 + r2.cross(v));
+        self.dcm = match self.params.integration {
+            Integration::Seed => Matrix3::from_rows(r0 + r0.cross(v), r1 + r1.cross(v), r2 + r2.cross(v)),
+            Integration::SecondOrder => {
+                let half_v = v * T::HALF;
+                let step = |r: Vector3<T>| {
+                    let c = r.cross(v);
+                    r + c + c.cross(half_v)
+                };
+                Matrix3::from_rows(step(r0), step(r1), step(r2))
+            }
+            Integration::Exact => self.dcm.integrate_exact(w, dt),
+        };
         accel
     }
 
@@ -656,7 +685,8 @@ impl<T: Real> Dcm<T> {
         let tol = T::lit(3e-3);
         let small = |n: T| (n - T::ONE).abs() <= tol;
         if !(small(n0) && small(n1) && small(n2) && dot.abs() <= tol) {
-            match self.dcm.orthonormalize() {
+            // Gram–Schmidt twice: one pass on nearly parallel rows leaves ~eps/sin(angle).
+            match self.dcm.orthonormalize().and_then(|r| r.orthonormalize()) {
                 Some(r) => self.dcm = r,
                 None => {
                     self.dcm = *prev;
