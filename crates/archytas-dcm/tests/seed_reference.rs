@@ -4,6 +4,9 @@
 //! calibrated compass values `c_magnetom_*` (seed eq. 6.3), f32 throughout (avr-libc `double`
 //! is 32 bits).
 
+// The C loops are transcribed as loops over indices.
+#![allow(clippy::needless_range_loop)]
+
 use archytas_dcm::Dcm;
 use archytas_math::{Estimator, Vector3};
 
