@@ -23,6 +23,9 @@ use archytas_math::{Frame, Vector3};
 use rayon::prelude::*;
 use std::path::PathBuf;
 
+/// Heading RMSE per variant: raw, own fit, own hard iron only, pooled fit.
+type Headings = (f64, f64, f64, f64);
+
 fn calibrated(log: &Log, fit: &MagFit) -> Log {
     let mut l = log.clone();
     for r in &mut l.rows {
@@ -93,7 +96,7 @@ fn main() {
         );
     }
     // results[log][filter] = (raw, full, sphere, pooled)
-    let results: Vec<Vec<(f64, f64, f64, f64)>> = logs
+    let results: Vec<Vec<Headings>> = logs
         .par_iter()
         .map(|(log, full, sph)| {
             let cal_full = full.as_ref().map(|f| calibrated(log, f));
@@ -120,7 +123,7 @@ fn main() {
     let n = logs.len() as f64;
     let z = (0.0, 0.0, 0.0, 0.0);
     let mut sums = vec![z; specs.len()];
-    let mut groups: [(Vec<(f64, f64, f64, f64)>, usize); 2] = [(vec![z; specs.len()], 0), (vec![z; specs.len()], 0)];
+    let mut groups: [(Vec<Headings>, usize); 2] = [(vec![z; specs.len()], 0), (vec![z; specs.len()], 0)];
     for ((log, full, _), res) in logs.iter().zip(&results) {
         let kind = full.as_ref().map_or("none".to_string(), |f| format!("{:?}", f.kind));
         let mut line = format!("{:<46} {:<10}", log.name, kind);
