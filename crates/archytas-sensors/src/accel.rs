@@ -333,19 +333,29 @@ impl Default for AccelConfig {
 pub struct Acceleration {
     raw: [i16; 3],
     mg_per_digit: f32,
+    bits: u8,
 }
 
 impl Acceleration {
-    /// A measurement from the 16-bit output registers and the sensitivity (mg per 12-bit digit).
-    pub const fn new(left_justified: [i16; 3], mg_per_digit: f32) -> Self {
+    /// A measurement from the 16-bit output registers, the sensitivity (mg per 12-bit digit) and the
+    /// resolution in bits (12, or 10 / 8 in the DLHC's normal / low-power modes; clamped to 1..=12).
+    pub const fn new(left_justified: [i16; 3], mg_per_digit: f32, bits: u8) -> Self {
+        let bits = if bits == 0 {
+            1
+        } else if bits > 12 {
+            12
+        } else {
+            bits
+        };
         Self {
             raw: left_justified,
             mg_per_digit,
+            bits,
         }
     }
 
     /// Decodes the six output bytes (OUT_X_L_A..OUT_Z_H_A, little-endian).
-    pub const fn from_bytes(b: [u8; 6], mg_per_digit: f32) -> Self {
+    pub const fn from_bytes(b: [u8; 6], mg_per_digit: f32, bits: u8) -> Self {
         Self::new(
             [
                 i16::from_le_bytes([b[0], b[1]]),
@@ -353,7 +363,13 @@ impl Acceleration {
                 i16::from_le_bytes([b[4], b[5]]),
             ],
             mg_per_digit,
+            bits,
         )
+    }
+
+    /// Resolution of the measurement, bits.
+    pub const fn resolution_bits(&self) -> u8 {
+        self.bits
     }
 
     /// The 16-bit output registers X, Y, Z as read (12-bit value in the top bits).
@@ -385,9 +401,26 @@ impl Acceleration {
         Vector3::new(c[0] as f32 * k, c[1] as f32 * k, c[2] as f32 * k)
     }
 
-    /// Whether any axis is at the end of the 12-bit range (−2048 or 2047).
+    /// Whether any axis is at the end of the range at this resolution (12-bit counts −2048, or 2047, 2044,
+    /// 2032 at 12, 10, 8 bits).
     pub fn is_saturated(&self) -> bool {
-        self.counts().iter().any(|&c| c <= -2048 || c >= 2047)
+        let max = saturation_count(self.bits);
+        self.counts().iter().any(|&c| c <= -2048 || c >= max)
+    }
+}
+
+/// The largest 12-bit count an `bits`-bit output can give (2047 at 12 bits, 2044 at 10, 2032 at 8).
+pub const fn saturation_count(bits: u8) -> i16 {
+    let shift = 12 - bits as u32;
+    (2047 >> shift) << shift
+}
+
+/// Resolution in bits of a setting on `chip`: 12, except the DLHC's normal (10) and low-power (8) modes.
+pub const fn resolution_bits(chip: AccelChip, mode: AccelMode) -> u8 {
+    match (chip, mode) {
+        (AccelChip::Lsm303dlhc, AccelMode::LowPower) => 8,
+        (AccelChip::Lsm303dlhc, AccelMode::Normal) => 10,
+        _ => 12,
     }
 }
 
@@ -507,12 +540,19 @@ mod tests {
     #[test]
     fn conversion() {
         // 250 digits at 4 mg = 1 g.
-        let a = Acceleration::from_bytes([0, 0, 0x30, 0xF8, 0xA0, 0x0F], 4.0);
+        let a = Acceleration::from_bytes([0, 0, 0x30, 0xF8, 0xA0, 0x0F], 4.0, 12);
         assert_eq!(a.counts(), [0, -125, 250]);
         let f = a.m_per_s2();
         assert!((f.z - 9.80665).abs() < 1e-5);
         assert!((f.y + 0.5 * 9.80665).abs() < 1e-5);
-        assert!(Acceleration::new([i16::MIN, 0, 0], 1.0).is_saturated());
+        assert!(Acceleration::new([i16::MIN, 0, 0], 1.0, 12).is_saturated());
         assert!(!a.is_saturated());
+        assert_eq!(
+            [saturation_count(12), saturation_count(10), saturation_count(8)],
+            [2047, 2044, 2032]
+        );
+        assert!(Acceleration::new([2044 << 4, 0, 0], 1.0, 10).is_saturated());
+        assert!(!Acceleration::new([2044 << 4, 0, 0], 1.0, 12).is_saturated());
+        assert_eq!(resolution_bits(AccelChip::Lsm303dlh, AccelMode::Normal), 12);
     }
 }

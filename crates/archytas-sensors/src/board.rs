@@ -3,7 +3,7 @@
 
 use archytas_math::Vector3;
 
-use crate::accel::{AccelChip, AccelConfig};
+use crate::accel::{saturation_count, AccelChip, AccelConfig};
 use crate::gyro::{GyroChip, GyroConfig, GyroFullScale};
 use crate::mag::{MagChip, MagConfig, MagIdentity, OVERFLOW};
 use crate::Mounting;
@@ -143,7 +143,7 @@ pub struct Saturation(pub u8);
 impl Saturation {
     /// A gyro axis read −32768 or 32767.
     pub const GYRO: u8 = 1;
-    /// An accelerometer axis read −2048 or 2047 (12-bit).
+    /// An accelerometer axis read −2048 or the top of its resolution (2047 at 12 bits).
     pub const ACCEL: u8 = 2;
     /// A magnetometer axis overflowed (−4096).
     pub const MAG: u8 = 4;
@@ -175,19 +175,35 @@ pub struct ImuSample {
     pub saturation: Saturation,
 }
 
+/// How raw counts scale to SI units (what [`MinImu9`](crate::MinImu9) has cached).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scales {
+    /// Gyro full scale.
+    pub gyro: GyroFullScale,
+    /// Accelerometer sensitivity, mg per 12-bit digit.
+    pub accel_mg_per_digit: f32,
+    /// Accelerometer resolution, bits (12; 10 / 8 in the DLHC's normal / low-power modes).
+    pub accel_bits: u8,
+    /// Magnetometer gain, LSB per gauss (X and Y, Z).
+    pub mag_lsb_per_gauss: (u16, u16),
+}
+
+impl Scales {
+    /// The seed's settings on a MinIMU-9 v2: 2000 dps, 4 mg per digit at 12 bits, 1100 / 980 LSB per gauss.
+    pub const SEED_V2: Self = Self {
+        gyro: GyroFullScale::Dps2000,
+        accel_mg_per_digit: 4.0,
+        accel_bits: 12,
+        mag_lsb_per_gauss: (1100, 980),
+    };
+}
+
 impl ImuSample {
-    /// Scales raw counts: gyro at `gyro_scale`, accelerometer at `accel_mg_per_digit` (12-bit), magnetometer
-    /// at `mag_lsb_per_gauss` (XY, Z); then maps chip axes to body axes.
-    pub fn from_raw(
-        raw: RawSample,
-        gyro_scale: GyroFullScale,
-        accel_mg_per_digit: f32,
-        mag_lsb_per_gauss: (u16, u16),
-        mounting: Mounting,
-    ) -> Self {
-        let kg = gyro_scale.rad_per_s_per_digit();
-        let ka = accel_mg_per_digit * 1e-3 * G;
-        let (xy, z) = (mag_lsb_per_gauss.0 as f32, mag_lsb_per_gauss.1 as f32);
+    /// Scales raw counts (chip axes) with `scales`, then maps chip axes to body axes of `mounting`.
+    pub fn from_raw(raw: RawSample, scales: Scales, mounting: Mounting) -> Self {
+        let kg = scales.gyro.rad_per_s_per_digit();
+        let ka = scales.accel_mg_per_digit * 1e-3 * G;
+        let (xy, z) = (scales.mag_lsb_per_gauss.0 as f32, scales.mag_lsb_per_gauss.1 as f32);
         let v = |c: [i16; 3], k: [f32; 3]| Vector3::new(c[0] as f32 * k[0], c[1] as f32 * k[1], c[2] as f32 * k[2]);
         let gyro = v(raw.gyro, [kg; 3]);
         let accel = v(raw.accel, [ka; 3]);
@@ -196,7 +212,8 @@ impl ImuSample {
         if raw.gyro.iter().any(|&c| c == i16::MIN || c == i16::MAX) {
             s |= Saturation::GYRO;
         }
-        if raw.accel.iter().any(|&c| c <= -2048 || c >= 2047) {
+        let accel_max = saturation_count(scales.accel_bits.clamp(1, 12));
+        if raw.accel.iter().any(|&c| c <= -2048 || c >= accel_max) {
             s |= Saturation::ACCEL;
         }
         if raw.mag.contains(&OVERFLOW) {
@@ -224,7 +241,7 @@ mod tests {
             accel: [0, 0, 250],
             mag: [1100, 0, -980],
         };
-        let s = ImuSample::from_raw(raw, GyroFullScale::Dps2000, 4.0, (1100, 980), Mounting::TopSide);
+        let s = ImuSample::from_raw(raw, Scales::SEED_V2, Mounting::TopSide);
         assert!((s.gyro.x - 70f32.to_radians()).abs() < 1e-6);
         assert!((s.gyro.y - 70f32.to_radians()).abs() < 1e-6);
         assert!((s.accel.z + G).abs() < 1e-5);
@@ -235,7 +252,12 @@ mod tests {
             accel: [2047, 0, 0],
             mag: [0, OVERFLOW, 0],
         };
-        let s = ImuSample::from_raw(raw, GyroFullScale::Dps250, 1.0, (1100, 980), Mounting::Underside);
+        let scales = Scales {
+            gyro: GyroFullScale::Dps250,
+            accel_mg_per_digit: 1.0,
+            ..Scales::SEED_V2
+        };
+        let s = ImuSample::from_raw(raw, scales, Mounting::Underside);
         assert_eq!(s.saturation.0, Saturation::GYRO | Saturation::ACCEL | Saturation::MAG);
     }
 

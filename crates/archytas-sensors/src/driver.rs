@@ -71,6 +71,14 @@ impl AccelState {
         }
     }
 
+    /// Resolution of the cached setting, bits.
+    pub(crate) fn resolution_bits(&self) -> u8 {
+        match self.config() {
+            Some(c) => crate::accel::resolution_bits(self.chip, c.mode),
+            None => 12,
+        }
+    }
+
     /// Turn-on wait: one output period plus 1 ms, µs.
     pub(crate) fn turn_on_us(&self) -> u32 {
         let hz = self.config().map(|c| c.odr.hz()).unwrap_or(0.0);
@@ -122,7 +130,7 @@ macro_rules! define_drivers {
         use embedded_hal::i2c::ErrorKind;
 
         use crate::accel::{reg as accel_reg, AccelChip, AccelConfig, Acceleration};
-        use crate::board::{BoardInfo, BoardVersion, ImuSample, RawSample, Settings};
+        use crate::board::{BoardInfo, BoardVersion, ImuSample, RawSample, Scales, Settings};
         use crate::driver::{AccelState, GyroState, MagState};
         use crate::gyro::{reg as gyro_reg, AngularRate, DataStatus, GyroChip, GyroConfig, GyroPower};
         use crate::mag::{reg as mag_reg, MagChip, MagConfig, MagIdentity, MagMode, MagStatus, MagneticField};
@@ -435,7 +443,7 @@ macro_rules! define_drivers {
             pub $($asy)? fn acceleration(&mut self) -> Result<Acceleration, Error<I2C::Error>> {
                 let mut b = [0u8; 6];
                 io!(self.read_regs(accel_reg::OUT_X_L_A | accel_reg::AUTO_INCREMENT, &mut b))?;
-                Ok(Acceleration::from_bytes(b, self.st.mg_per_digit()))
+                Ok(Acceleration::from_bytes(b, self.st.mg_per_digit(), self.st.resolution_bits()))
             }
         }
 
@@ -776,13 +784,13 @@ macro_rules! define_drivers {
             /// µT. Saturated / overflowed axes are flagged in [`ImuSample::saturation`].
             pub $($asy)? fn read(&mut self) -> Result<ImuSample, Error<I2C::Error>> {
                 let raw = io!(self.read_raw())?;
-                Ok(ImuSample::from_raw(
-                    raw,
-                    self.gyro.config().full_scale,
-                    self.accel.mg_per_digit(),
-                    self.mag.lsb_per_gauss(),
-                    self.mounting,
-                ))
+                let scales = Scales {
+                    gyro: self.gyro.config().full_scale,
+                    accel_mg_per_digit: self.accel.mg_per_digit(),
+                    accel_bits: self.accel.resolution_bits(),
+                    mag_lsb_per_gauss: self.mag.lsb_per_gauss(),
+                };
+                Ok(ImuSample::from_raw(raw, scales, self.mounting))
             }
 
             /// The board version found, if detected.

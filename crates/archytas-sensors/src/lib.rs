@@ -53,7 +53,7 @@ mod mounting;
 pub mod sim;
 
 pub use accel::{AccelChip, AccelConfig, AccelFullScale, AccelMode, AccelOdr, Acceleration};
-pub use board::{BoardInfo, BoardVersion, ImuSample, RawSample, Saturation, Settings};
+pub use board::{BoardInfo, BoardVersion, ImuSample, RawSample, Saturation, Scales, Settings};
 pub use error::{Error, Sensor};
 pub use gyro::{AngularRate, DataStatus, GyroBandwidth, GyroChip, GyroConfig, GyroFullScale, GyroOdr, GyroPower};
 pub use mag::{MagChip, MagConfig, MagGain, MagIdentity, MagMode, MagOdr, MagStatus, MagneticField};
