@@ -142,8 +142,10 @@ macro_rules! define_drivers {
             };
         }
 
+        /// Whether an error means "nobody at this address" (an address NACK, or a NACK the bus cannot place).
         fn is_nack<E: embedded_hal::i2c::Error>(e: &E) -> bool {
-            matches!(e.kind(), ErrorKind::NoAcknowledge(_))
+            use embedded_hal::i2c::NoAcknowledgeSource as S;
+            matches!(e.kind(), ErrorKind::NoAcknowledge(S::Address | S::Unknown))
         }
 
         /// Driver for an L3G-family gyroscope (L3GD20, L3GD20H, L3G4200D, I3G4250D) on I2C.
