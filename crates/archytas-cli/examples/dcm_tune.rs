@@ -48,6 +48,7 @@ fn set(p: &mut DcmParams<f64>, key: &str, v: f64) {
         learn_time: 2.0,
         norm_tolerance: 0.1,
         dip_tolerance: 0.1,
+        relearn_after: 1e30,
     });
     match key {
         "tau_rp" => tr = v,
@@ -70,6 +71,7 @@ fn set(p: &mut DcmParams<f64>, key: &str, v: f64) {
         "norm_tol" => rej.norm_tolerance = v,
         "dip_tol" => rej.dip_tolerance = v,
         "learn" => rej.learn_time = v,
+        "relearn" => rej.relearn_after = v,
         "hold" => p.heading_hold = v,
         "yaw" => {
             p.yaw_source = if v > 0.5 {
@@ -94,7 +96,7 @@ fn set(p: &mut DcmParams<f64>, key: &str, v: f64) {
             tau_bias: tb,
         };
     }
-    if p.mag_rejection.is_some() || key == "rej" || ["norm_tol", "dip_tol", "learn"].contains(&key) {
+    if p.mag_rejection.is_some() || key == "rej" || ["norm_tol", "dip_tol", "learn", "relearn"].contains(&key) {
         p.mag_rejection = Some(rej);
     }
 }

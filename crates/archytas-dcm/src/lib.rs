@@ -125,6 +125,9 @@ pub struct MagRejection<T> {
     pub norm_tolerance: T,
     /// Accepted deviation of the dip angle, rad.
     pub dip_tolerance: T,
+    /// After this long (s) with every sample rejected, the reference is learned anew (a
+    /// reference learned from a bad start, or a new homogeneous field, is not kept forever).
+    pub relearn_after: T,
 }
 
 /// The filter's parameters.
@@ -214,8 +217,8 @@ impl<T: Real> DcmParams<T> {
         Self {
             gains: Gains::TimeConstants {
                 tau_rp: T::lit(2.0),
-                tau_yaw: T::lit(5.0),
-                tau_bias: T::lit(20.0),
+                tau_yaw: T::lit(10.0),
+                tau_bias: T::lit(60.0),
             },
             yaw_source: YawSource::Horizontal,
             integration: Integration::SecondOrder,
@@ -227,14 +230,15 @@ impl<T: Real> DcmParams<T> {
             boost: T::lit(10.0),
             saturation_recovery: T::lit(2.0),
             bias_limit: T::lit(0.1),
-            accel_band: T::HALF,
-            accel_lowpass: T::lit(2.0),
+            accel_band: T::lit(2.0),
+            accel_lowpass: T::lit(1.0),
             max_tilt_error: T::lit(1e30),
-            integrate_max_error: T::lit(0.2),
+            integrate_max_error: T::lit(0.1),
             mag_rejection: Some(MagRejection {
                 learn_time: T::lit(2.0),
                 norm_tolerance: T::lit(0.1),
                 dip_tolerance: T::lit(0.1),
+                relearn_after: T::lit(60.0),
             }),
             heading_hold: T::lit(1.0),
         }
@@ -341,6 +345,8 @@ struct MagReference<T> {
     /// Band on `sin(dip)`.
     sin_lo: T,
     sin_hi: T,
+    /// Time since the last accepted sample, s.
+    rejected_for: T,
 }
 
 /// The seed's DCM filter (seed §5) with optional improvements; see the crate docs.
@@ -573,7 +579,16 @@ impl<T: Real> Dcm<T> {
         }
         let norm_ok = (norm - r.norm).abs() <= rej.norm_tolerance * r.norm;
         let dip_ok = down >= r.sin_lo * norm && down <= r.sin_hi * norm;
-        norm_ok && dip_ok
+        if norm_ok && dip_ok {
+            r.rejected_for = T::ZERO;
+            true
+        } else {
+            r.rejected_for += dt;
+            if r.rejected_for > rej.relearn_after {
+                *r = MagReference::default();
+            }
+            false
+        }
     }
 
     /// The compass step, before propagation (the seed computes the heading from the previous
