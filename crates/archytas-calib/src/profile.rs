@@ -195,6 +195,16 @@ mod tests {
             assert_eq!(p.apply_accel(u), q.apply_accel(u));
             assert_eq!(p.apply_gyro(u, Some(21.3)), q.apply_gyro(u, Some(21.3)));
         }
+        // Awkward doubles (serde_json without `float_roundtrip` parses this one 1 ulp off).
+        let mut awkward = p;
+        awkward.mag.offset = Vector3::new(1.883_387_355_110_691, 0.123_824_014_146_977_76, 0.1 / 3.0);
+        for i in 0..3 {
+            for j in 0..3 {
+                awkward.mag.matrix.m[i][j] = libm::sqrt((3 * i + j + 2) as f64) / 7.0;
+            }
+        }
+        let back: CalibrationProfile<f64> = serde_json::from_str(&serde_json::to_string(&awkward).unwrap()).unwrap();
+        assert_eq!(back, awkward);
         let pf = CalibrationProfile::<f32> {
             mag: p.mag.cast(),
             ..Default::default()

@@ -1,0 +1,142 @@
+//! `archytas calibrate`: the profile written as JSON equals the library's, applies identically
+//! after loading; bad input exits with code 2, file:line and no output file; the magnetometer fit
+//! follows a hard-iron shift exactly.
+
+use archytas_calib::{CalibError, CalibrationProfile, CalibrationSource, FitKind};
+use archytas_cli::calibrate::{calibrate, fit_mag, CalibrateArgs};
+use archytas_cli::log::read_log;
+use archytas_math::Vector3;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn fixture() -> PathBuf {
+    archytas_cli::fixtures_dir().join("broad_02_undisturbed_slow_rotation_B_excerpt.csv.gz")
+}
+
+fn args(log: PathBuf, out: Option<PathBuf>) -> CalibrateArgs {
+    CalibrateArgs {
+        log,
+        out,
+        window: 0.5,
+        gyro_std_max: 0.01,
+        accel_std_max: 0.1,
+        gravity: 9.80665,
+    }
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("archytas-calib-cli-{}-{}", name, std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn written_profile_equals_the_library_fit_and_applies_identically() {
+    let dir = tmpdir("ok");
+    let out = dir.join("profile.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_archytas"))
+        .args(["calibrate", fixture().to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = String::from_utf8_lossy(&o.stdout);
+    for key in [
+        "still windows:",
+        "gyro bias:",
+        "mag fit:",
+        "field strength:",
+        "coverage:",
+        "accel:",
+    ] {
+        assert!(report.contains(key), "{key} missing in\n{report}");
+    }
+    let loaded: CalibrationProfile<f64> = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let log = read_log(&fixture()).unwrap();
+    let c = calibrate(&log, &args(fixture(), None));
+    let again: CalibrationProfile<f64> = serde_json::from_str(&serde_json::to_string(&c.profile).unwrap()).unwrap();
+    assert_eq!(again, c.profile, "serde_json round trip");
+    assert_eq!(loaded, c.profile);
+    // The excerpt has still parts (gyro bias) and turns (mag), but only one still face (no accel).
+    assert_eq!(loaded.gyro.source, CalibrationSource::Startup);
+    assert!(matches!(
+        loaded.mag.source,
+        CalibrationSource::Ellipsoid | CalibrationSource::Sphere
+    ));
+    assert_eq!(loaded.accel.source, CalibrationSource::Identity);
+    assert!(matches!(c.accel, Err(CalibError::MissingOrientations { .. })));
+    for r in log.rows.iter().step_by(997) {
+        assert_eq!(
+            loaded.apply_mag(Vector3::from(r.mag)),
+            c.profile.apply_mag(Vector3::from(r.mag))
+        );
+        assert_eq!(
+            loaded.apply_gyro(Vector3::from(r.gyr), None),
+            c.profile.apply_gyro(Vector3::from(r.gyr), None)
+        );
+    }
+    // Gyro bias from still windows: the mean of still samples, |b| well under 0.01 rad/s here.
+    let g = c.gyro.unwrap();
+    assert!(g.bias.norm() < 0.01 && g.samples > 1000, "{g:?}");
+}
+
+#[test]
+fn bad_input_exits_2_with_file_and_line_and_writes_nothing() {
+    let dir = tmpdir("bad");
+    let log = dir.join("bad.csv");
+    std::fs::write(
+        &log,
+        "t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,moving\n\
+         0,0,0,0,0,0,9.8,20,0,40,1,0,0,0,0\n\
+         0.01,0,0,x,0,0,9.8,20,0,40,1,0,0,0,0\n",
+    )
+    .unwrap();
+    let out = dir.join("p.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_archytas"))
+        .args(["calibrate", log.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.csv:3:"), "{err}");
+    assert!(!out.exists());
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        1,
+        "a temporary file was left behind"
+    );
+}
+
+#[test]
+fn mag_fit_follows_a_hard_iron_shift_exactly() {
+    let log = read_log(&fixture()).unwrap();
+    let base = fit_mag(&log.rows).unwrap();
+    let shift = Vector3::new(10.0, -20.0, 5.0);
+    let mut rows = log.rows.clone();
+    for r in &mut rows {
+        r.mag = (Vector3::from(r.mag) + shift).to_array();
+    }
+    let shifted = fit_mag(&rows).unwrap();
+    assert_eq!(shifted.kind, base.kind);
+    assert!((shifted.calibration.offset - base.calibration.offset - shift).norm() < 1e-6);
+    for i in 0..3 {
+        assert!((shifted.calibration.matrix.row(i) - base.calibration.matrix.row(i)).norm() < 1e-8);
+    }
+    assert!((shifted.field_strength - base.field_strength).abs() < 1e-8);
+    // The excerpt (17 k rows) leaves a second quadric nearly as good (eigen gap ≈ 2): hard iron
+    // only, with a field near BROAD's 44 µT.
+    assert_eq!(base.kind, FitKind::Sphere);
+    assert!((base.field_strength - 44.6).abs() < 0.5, "{}", base.field_strength);
+}
+
+#[test]
+fn a_log_that_never_rests_has_no_gyro_bias() {
+    let mut log = read_log(&fixture()).unwrap();
+    for (i, r) in log.rows.iter_mut().enumerate() {
+        r.gyr[0] += if i % 2 == 0 { 0.1 } else { -0.1 };
+    }
+    let c = calibrate(&log, &args(fixture(), None));
+    assert_eq!(c.still_windows.0, 0);
+    assert_eq!(c.gyro, Err(CalibError::NeverStill));
+    assert_eq!(c.profile.gyro.source, CalibrationSource::Identity);
+}
