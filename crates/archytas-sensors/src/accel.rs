@@ -8,9 +8,9 @@ const G: f32 = archytas_math::STANDARD_GRAVITY as f32;
 
 /// Register addresses of the LSM303 accelerometers.
 pub mod reg {
-    /// CTRL_REG1_A: DLHC ODR[7:4] LPen Zen Yen Xen; DLM/DLH PM[7:5] DR[4:3] Zen Yen Xen.
+    /// CTRL_REG1_A: DLHC ODR\[7:4\] LPen Zen Yen Xen; DLM/DLH PM\[7:5\] DR\[4:3\] Zen Yen Xen.
     pub const CTRL_REG1_A: u8 = 0x20;
-    /// CTRL_REG4_A: BDU BLE FS[5:4] HR (DLHC) … SIM.
+    /// CTRL_REG4_A: BDU BLE FS\[5:4\] HR (DLHC) … SIM.
     pub const CTRL_REG4_A: u8 = 0x23;
     /// STATUS_REG_A: ZYXOR ZOR YOR XOR ZYXDA ZDA YDA XDA.
     pub const STATUS_REG_A: u8 = 0x27;
@@ -222,7 +222,7 @@ impl AccelConfig {
             if matches!(self.mode, AccelMode::LowPower) {
                 return None;
             }
-            // PM[7:5], DR[4:3]
+            // PM\[7:5\], DR\[4:3\]
             let (pm, dr) = match self.odr {
                 AccelOdr::PowerDown => (0, 0),
                 AccelOdr::Hz50 => (1, 0),

@@ -7,9 +7,9 @@ use archytas_math::Vector3;
 pub mod reg {
     /// WHO_AM_I: 0xD4 (L3GD20), 0xD7 (L3GD20H), 0xD3 (L3G4200D, I3G4250D).
     pub const WHO_AM_I: u8 = 0x0F;
-    /// CTRL_REG1: DR[7:6], BW[5:4], PD, Zen, Yen, Xen.
+    /// CTRL_REG1: DR\[7:6\], BW\[5:4\], PD, Zen, Yen, Xen.
     pub const CTRL_REG1: u8 = 0x20;
-    /// CTRL_REG4: BDU, BLE, FS[5:4], SIM.
+    /// CTRL_REG4: BDU, BLE, FS\[5:4\], SIM.
     pub const CTRL_REG4: u8 = 0x23;
     /// OUT_TEMP: −1 digit per °C, unspecified offset.
     pub const OUT_TEMP: u8 = 0x26;

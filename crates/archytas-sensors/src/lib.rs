@@ -12,7 +12,7 @@
 //! constructor does no I/O and cannot fail, `init()` talks to the chip, control registers are cached (no
 //! read-modify-write over the bus; a failed write leaves the cache as the chip has it), errors are
 //! [`Error<E>`] with the bus error in [`Error::Bus`], and delays are passed in where a turn-on time matters.
-//! The async drivers (feature `async`) are in [`asynch`], with the same names and methods, generated from the
+//! The async drivers (feature `async`) are in `archytas_sensors::asynch`, with the same names and methods, generated from the
 //! same source; the blocking ones stay available.
 //!
 //! ```
@@ -33,7 +33,9 @@
 //! assert!((s.mag.x - 20.0).abs() < 0.1);        // µT
 //! ```
 //!
-//! Simulated devices for host and firmware tests are in [`sim`] (feature `sim`).
+//! Simulated devices for host and firmware tests are in `archytas_sensors::sim` (feature `sim`): register-map
+//! models of each chip, a `SimBus` implementing `embedded_hal::i2c::I2c`, and a byte-level `TwiTarget` API
+//! (`address`, `on_start`, `on_write`, `on_read`, `on_stop`) for AVR simulators' TWI slave callbacks.
 
 #![no_std]
 #![deny(unsafe_code)]

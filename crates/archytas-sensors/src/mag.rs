@@ -5,11 +5,11 @@ use archytas_math::Vector3;
 
 /// Register addresses of the LSM303 magnetometers. The sub-address always auto-increments (no bit 7).
 pub mod reg {
-    /// CRA_REG_M: TEMP_EN (DLHC) DO[4:2] (MS[1:0] on the DLM/DLH).
+    /// CRA_REG_M: TEMP_EN (DLHC) DO\[4:2\] (MS\[1:0\] on the DLM/DLH).
     pub const CRA_REG_M: u8 = 0x00;
-    /// CRB_REG_M: GN[7:5].
+    /// CRB_REG_M: GN\[7:5\].
     pub const CRB_REG_M: u8 = 0x01;
-    /// MR_REG_M: MD[1:0].
+    /// MR_REG_M: MD\[1:0\].
     pub const MR_REG_M: u8 = 0x02;
     /// OUT_X_H_M; six big-endian bytes: X, Z, Y (DLHC, DLM) or X, Y, Z (DLH).
     pub const OUT_X_H_M: u8 = 0x03;

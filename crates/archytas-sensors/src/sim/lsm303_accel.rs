@@ -7,7 +7,7 @@ use super::{round_clamp, DeviceFaults, Increment, Pointer, TwiTarget};
 /// Which accelerometer a [`Lsm303AccelSim`] models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SimAccelChip {
-    /// LSM303DLHC (MinIMU-9 v2): address 0x19; ODR in CTRL_REG1_A[7:4]; ±2/4/8/16 g; HR bit.
+    /// LSM303DLHC (MinIMU-9 v2): address 0x19; ODR in CTRL_REG1_A\[7:4\]; ±2/4/8/16 g; HR bit.
     Lsm303dlhc,
     /// LSM303DLM (MinIMU-9 v1): address 0x18 (SA0 low) or 0x19; PM/DR in CTRL_REG1_A; ±2/4/8 g; 12 bits.
     Lsm303dlm,

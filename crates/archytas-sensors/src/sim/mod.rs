@@ -35,17 +35,34 @@
 //! # Example: changing the stimulus while a driver owns the bus
 //! ```
 //! use archytas_sensors::sim::{MinImu9Sim, SimBus};
+//! use archytas_sensors::{MinImu9, Mounting};
+//! use archytas_math::Vector3;
 //! use core::cell::RefCell;
+//! # struct NoDelay;
+//! # impl embedded_hal::delay::DelayNs for NoDelay { fn delay_ns(&mut self, _: u32) {} }
 //! let world = RefCell::new(SimBus::new(MinImu9Sim::v2()));
-//! let bus = SimBus::shared(&world); // implements I2c, borrows the RefCell per transaction
-//! // let mut imu = archytas_sensors::MinImu9::new(bus, Default::default()); ...
-//! world.borrow_mut().devices_mut().gyro.set_angular_rate(archytas_math::Vector3::new(0.0, 0.0, 1.0));
-//! # drop(bus);
+//! let mut imu = MinImu9::new(SimBus::shared(&world), Mounting::Underside); // borrows per transaction
+//! imu.init(&mut NoDelay).unwrap();
+//! world.borrow_mut().devices_mut().gyro.set_angular_rate(Vector3::new(0.0, 0.0, 1.0)); // chip frame
+//! assert!((imu.read().unwrap().gyro.z - 1.0).abs() < 1e-3);
+//! world.borrow_mut().fail_transaction(0, archytas_sensors::sim::SimBusError::Bus); // next transaction fails
+//! assert!(imu.read().is_err());
+//! assert!(imu.read().is_ok());
 //! ```
+//!
+//! # What is modelled, and what is not
+//! Modelled: sub-address pointer and auto-increment, WHO_AM_I / IRA..IRC / WHO_AM_I_M, power-down and axis
+//! enables, full scale / gain scaling with rounding and saturation (gyro ±32767, accelerometer 12-bit
+//! left-justified with the DLHC's 10/8-bit modes, magnetometer −4096 on overflow), byte order (including the
+//! BLE bit of the L3G and accelerometer), data-ready and overrun bits, magnetometer single / continuous /
+//! sleep, temperature registers, reboot (BOOT). Not modelled: noise, bias, timing / output data rate (samples
+//! change only when told), FIFO, interrupts, high-pass filters, self-test, SPI.
 //!
 //! # Example: an AVR simulator's TWI slave (`avr-tester`)
 //! ```ignore
-//! use archytas_sensors::sim::{simavr, MinImu9Sim};
+//! // In a host test of the firmware (std, avr-tester as a dev-dependency).
+//! use archytas_sensors::{sim::{simavr, MinImu9Sim}, Mounting};
+//! use archytas_math::Vector3;
 //! use std::{cell::RefCell, rc::Rc};
 //! let board = Rc::new(RefCell::new(MinImu9Sim::v2()));
 //! let b = board.clone();
@@ -53,8 +70,17 @@
 //!     simavr::TwiResponse::Ack => Some(p.respond_ack()),
 //!     simavr::TwiResponse::Data(byte) => Some(p.respond_data(byte)),
 //! });
-//! board.borrow_mut().set_board_motion(Mounting::Underside, rate, force, field); // between run_for_ms calls
+//! // Between `avr.run_for_ms(..)` calls: body-frame (FRD) rate (rad/s), specific force (m/s²), field (µT).
+//! board.borrow_mut().set_board_motion(
+//!     Mounting::Underside,
+//!     Vector3::new(0.0, 0.0, 0.5),
+//!     Vector3::new(0.0, 0.0, -9.80665),
+//!     Vector3::new(20.0, 0.0, 45.0),
+//! );
 //! ```
+//! The chips latch a new sample whenever the stimulus is set (or on `sample()`), not on a clock: call
+//! `set_board_motion` (or `board.borrow_mut().gyro.sample()`, …) as often as the firmware should see fresh data.
+//!
 //! Without the helper, the mapping is: START/repeated START with `addr >> 1 == address()` →
 //! `on_start(addr & 1 == 1)` (ACK if it returns true, else no answer = NACK); WRITE → `on_write(data)` (ACK if
 //! true); READ → `respond_data(on_read())`; STOP → `on_stop()`.
