@@ -3,7 +3,7 @@
 //!
 //! Serial protocol (115 200 baud, lines end with `\r\n`):
 //! - `!ANG:roll,pitch,yaw` in degrees with two decimals; then `,AN:` nine raw values (gyro, accel,
-//!   magnetometer counts, body axes) when the AN mode is on, `,DCM:` nine matrix entries when the
+//!   magnetometer counts, body axes) and `,DT:` (the loop's measured period, µs) when the AN mode is on, `,DCM:` nine matrix entries when the
 //!   DCM mode is on, and `,ST:n` when something went wrong in this loop ([`status`] bits).
 //! - Commands, one byte each: `a` toggles AN, `d` toggles DCM, `c` starts the magnetometer
 //!   calibration and a second `c` ends it (profile stored in EEPROM), `x` aborts it.
@@ -137,8 +137,8 @@ pub struct App<F> {
     profile: MagProfile,
     calibrating: Option<MagProfile>,
     raw: [i16; 9],
-    mag: Vector3<f32>,
     last_us: u32,
+    dt_us: u32,
     counter: u8,
     modes: u8,
 }
@@ -153,8 +153,8 @@ impl<F: Estimator<f32>> App<F> {
             profile: MagProfile::SEED,
             calibrating: None,
             raw: [0; 9],
-            mag: Vector3::zeros(),
             last_us: 0,
+            dt_us: 0,
             counter: 0,
             modes: 0,
         }
@@ -193,6 +193,9 @@ impl<F: Estimator<f32>> App<F> {
         }
         while !self.startup_calibration(b) {}
         self.filter.reset();
+        while let Some(c) = b.serial.read_byte() {
+            self.command(c, b);
+        }
         self.last_us = b.clock.now_us();
     }
 
@@ -271,6 +274,7 @@ impl<F: Estimator<f32>> App<F> {
         }
         b.probe.mark(marks::LOOP_START);
         self.last_us = now;
+        self.dt_us = elapsed;
         let mut st = if elapsed > 2 * PERIOD_US { status::OVERRUN } else { 0 };
         let dt = elapsed as f32 * 1e-6;
         self.counter += 1;
@@ -284,8 +288,7 @@ impl<F: Estimator<f32>> App<F> {
                         self.raw[6 + i] = apply_sign(*v, self.cfg.sign[6 + i]);
                     }
                     self.update_mag_calibration(&mut b.serial);
-                    self.mag = self.calibrated_mag();
-                    mag = Some(self.mag);
+                    mag = Some(self.calibrated_mag());
                 }
                 Err(_) => st |= status::MAG_FAIL,
             }
@@ -328,18 +331,18 @@ impl<F: Estimator<f32>> App<F> {
         true
     }
 
-    #[inline(never)]
     fn scaled(&self, base: usize, k: f32) -> Vector3<f32> {
-        let c = |i: usize| (self.raw[base + i] - self.offset[base + i]) as f32 * k;
-        Vector3::new(c(0), c(1), c(2))
+        let r = &self.raw[base..base + 3];
+        let o = &self.offset[base..base + 3];
+        Vector3::new(
+            counts_to_si(r[0], o[0], k),
+            counts_to_si(r[1], o[1], k),
+            counts_to_si(r[2], o[2], k),
+        )
     }
 
-    /// Seed eq. 6.3: each axis mapped to [−½, ½] by the profile's min/max.
-    #[inline(never)]
     fn calibrated_mag(&self) -> Vector3<f32> {
-        let p = &self.profile;
-        let c = |i: usize| (self.raw[6 + i] as f32 - p.min[i] as f32) / (p.max[i] as f32 - p.min[i] as f32) - 0.5;
-        Vector3::new(c(0), c(1), c(2))
+        mag_normalized(&[self.raw[6], self.raw[7], self.raw[8]], &self.profile)
     }
 
     #[inline(never)]
@@ -394,6 +397,8 @@ impl<F: Estimator<f32>> App<F> {
         write_deg_list(s, &e);
         if self.modes & MODE_AN != 0 {
             write_list(s, b",AN:", &self.raw);
+            s.write_bytes(b",DT:");
+            write_i32(s, self.dt_us as i32);
         }
         if self.modes & MODE_DCM != 0 {
             let m = self.filter.dcm().m;
@@ -438,6 +443,19 @@ fn write_deg_list<S: Sink + ?Sized>(s: &mut S, v: &[f32; 3]) {
         }
         write_f32_2(s, x.to_degrees());
     }
+}
+
+/// `(raw − offset)·k`: counts to SI as the firmware computes it (gyro: [`GYRO_RAD_PER_COUNT`],
+/// accelerometer: [`ACC_MS2_PER_COUNT`]).
+pub fn counts_to_si(raw: i16, offset: i16, k: f32) -> f32 {
+    (raw as i32 - offset as i32) as f32 * k
+}
+
+/// Seed eq. 6.3: each magnetometer axis mapped to [−½, ½] by the profile's min/max.
+#[inline(never)]
+pub fn mag_normalized(raw: &[i16; 3], p: &MagProfile) -> Vector3<f32> {
+    let c = |i: usize| (raw[i] as f32 - p.min[i] as f32) / (p.max[i] as f32 - p.min[i] as f32) - 0.5;
+    Vector3::new(c(0), c(1), c(2))
 }
 
 /// Busy-waits `us` microseconds on `clock`.

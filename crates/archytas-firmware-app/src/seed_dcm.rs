@@ -153,7 +153,7 @@ impl SeedDcm {
         if !(h2 > 1e-12 * dot(m, m) && h2.is_finite()) {
             return UpdateFlags::MAG_IGNORED;
         }
-        let inv = 1.0 / h2.sqrt();
+        let inv = 1.0 / Real::sqrt(h2);
         self.heading = (mag_x * inv, -mag_y * inv);
         self.has_heading = true;
         UpdateFlags::NONE
@@ -203,7 +203,7 @@ impl SeedDcm {
         let mut flags = UpdateFlags::NONE;
         let mut omega_p = [0.0; 3];
         if let Some(a) = a {
-            let magnitude = dot(a, a).sqrt() * k.inv_gravity;
+            let magnitude = Real::sqrt(dot(a, a)) * k.inv_gravity;
             let w = (1.0 - 2.0 * (1.0 - magnitude).abs()).clamp(0.0, 1.0);
             let e = cross(a, &row2);
             if w > 0.0 {

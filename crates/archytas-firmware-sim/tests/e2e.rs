@@ -1,0 +1,347 @@
+//! End-to-end: the real firmware ELF under simavr, with the simulated MinIMU-9 of
+//! `archytas-sensors` on its TWI bus, driven by a scripted motion (still start, rotations about
+//! each axis, a bus fault, a magnetometer disturbance). Asserts on the UART text and reports
+//! the cycle markers, the peak stack and the sizes.
+//!
+//! Needs the ELFs built by `crates/archytas-firmware/ci.sh` (the test fails, saying so, when
+//! they are missing). Run: `cargo test -p archytas-firmware-sim -- --nocapture`.
+
+mod harness;
+
+use archytas_dcm::Dcm;
+use archytas_firmware_app::app::{counts_to_si, mag_normalized, marks, status, ACC_MS2_PER_COUNT, GYRO_RAD_PER_COUNT};
+use archytas_firmware_app::MagProfile;
+use archytas_math::{Estimator, UnitQuaternion, Vector3};
+use archytas_sensors::sim::MinImu9Sim;
+use archytas_sensors::Mounting;
+use harness::{Mcu, Sim, F_CPU};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+/// Earth field, NED, µT (north and down: heading 0 is north).
+const FIELD_NED: [f64; 3] = [20.0, 0.0, 40.0];
+
+/// Body rates of the script, rad/s.
+fn rate(t: f64) -> [f64; 3] {
+    let r = 45.0 * DEG;
+    match t {
+        t if (3.0..4.0).contains(&t) => [r, 0.0, 0.0],
+        t if (4.0..5.0).contains(&t) => [-r, 0.0, 0.0],
+        t if (5.0..6.0).contains(&t) => [0.0, 30.0 * DEG, 0.0],
+        t if (6.0..7.0).contains(&t) => [0.0, -30.0 * DEG, 0.0],
+        t if (7.0..9.0).contains(&t) => [0.0, 0.0, r],
+        _ => [0.0; 3],
+    }
+}
+const FAULT: (f64, f64) = (9.5, 9.6);
+const DISTURBANCE: (f64, f64) = (10.5, 11.5);
+const END: f64 = 14.5;
+
+/// The profile preloaded in EEPROM: no hard iron, spans matching the DLHC gains at ±1.3 gauss
+/// (1100 LSB/gauss xy, 980 z) over ±50 µT, so calibrated values are field / 100 µT.
+fn profile() -> MagProfile {
+    MagProfile {
+        min: [-550, -550, -490],
+        max: [550, 550, 490],
+    }
+}
+
+struct Truth {
+    q: UnitQuaternion<f64>,
+}
+
+impl Truth {
+    fn step(&mut self, t: f64, dt: f64) -> (Vector3<f32>, Vector3<f32>, Vector3<f32>) {
+        let w = Vector3::from_array(rate(t));
+        self.q = self.q.integrate(w, dt);
+        let f = self
+            .q
+            .inverse_rotate(Vector3::new(0.0, 0.0, -archytas_math::STANDARD_GRAVITY));
+        let mut b = Vector3::from_array(FIELD_NED);
+        if (DISTURBANCE.0..DISTURBANCE.1).contains(&t) {
+            b = b + Vector3::new(0.0, 15.0, 0.0);
+        }
+        let m = self.q.inverse_rotate(b);
+        (w.cast(), f.cast(), m.cast())
+    }
+}
+
+#[derive(Debug)]
+struct Line {
+    t: f64,
+    ang: [f64; 3],
+    an: [i16; 9],
+    dt_us: u32,
+    st: u8,
+}
+
+fn parse_line(l: &str, t: f64) -> Option<Line> {
+    let rest = l.strip_prefix("!ANG:")?;
+    let mut it = rest.split(',');
+    let mut ang = [0.0; 3];
+    for a in ang.iter_mut() {
+        *a = it.next()?.parse().ok()?;
+    }
+    let mut an = [0i16; 9];
+    let first = it.next()?.strip_prefix("AN:")?;
+    an[0] = first.parse().ok()?;
+    for a in an.iter_mut().skip(1) {
+        *a = it.next()?.parse().ok()?;
+    }
+    let dt_us = it.next()?.strip_prefix("DT:")?.parse().ok()?;
+    let st = match it.next() {
+        Some(s) => s.strip_prefix("ST:")?.parse().ok()?,
+        None => 0,
+    };
+    Some(Line { t, ang, an, dt_us, st })
+}
+
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
+fn mean(v: &[u64]) -> f64 {
+    v.iter().sum::<u64>() as f64 / v.len().max(1) as f64
+}
+
+fn run(mcu: Mcu) {
+    let mut ee = vec![0xFFu8; 64];
+    ee[..18].copy_from_slice(&profile().to_bytes());
+    let mut sim = Sim::new(mcu, MinImu9Sim::v2(), Some(&ee));
+    // AN mode from the first loop (commands are read at the end of boot).
+    sim.send(b"a");
+    let mut truth = Truth {
+        q: UnitQuaternion::identity(),
+    };
+    let mut truth_yaw: Vec<(f64, f64)> = Vec::new();
+    // Lines are time-stamped by the cycle at which their first byte left the UART.
+    let mut lines_t: Vec<(usize, f64)> = Vec::new();
+    let mut seen = 0usize;
+    sim.run_until((END * F_CPU as f64) as u64, |s, t| {
+        let (w, f, m) = truth.step(t, 1e-3);
+        s.board.set_board_motion(Mounting::Underside, w, f, m);
+        s.bus_dead = (FAULT.0..FAULT.1).contains(&t);
+        if s.uart_out.len() > seen {
+            lines_t.push((seen, t));
+            seen = s.uart_out.len();
+        }
+        if (t * 1000.0).round() as u64 % 20 == 0 {
+            truth_yaw.push((t, truth.q.euler_angles().yaw / DEG));
+        }
+    });
+    let text = sim.text();
+    let stamp = |byte: usize| {
+        lines_t
+            .iter()
+            .rev()
+            .find(|(b, _)| *b <= byte)
+            .map(|x| x.1)
+            .unwrap_or(0.0)
+    };
+
+    // --- start-up
+    assert!(
+        text.starts_with("!BOOT"),
+        "no boot banner: {:?}",
+        &text[..text.len().min(200)]
+    );
+    assert!(
+        text.contains("!MAG:profile loaded"),
+        "profile not loaded:\n{}",
+        &text[..text.len().min(400)]
+    );
+    let cal = text
+        .lines()
+        .find(|l| l.starts_with("!CAL:ok,OFS:"))
+        .expect("start-up calibration done");
+    let ofs: Vec<i16> = cal["!CAL:ok,OFS:".len()..]
+        .trim()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(ofs.len(), 6);
+    // The simulated chips have no bias: the still board's offsets are (near) zero.
+    assert!(ofs.iter().all(|o| o.abs() <= 2), "offsets {ofs:?}");
+
+    // --- loop lines
+    let mut lines = Vec::new();
+    let mut pos = 0;
+    for l in text.split("\r\n") {
+        if let Some(p) = parse_line(l, stamp(pos)) {
+            lines.push(p);
+        } else if l.starts_with("!ANG") {
+            panic!("malformed line {l:?}; output starts:\n{}", &text[..text.len().min(600)]);
+        }
+        pos += l.len() + 2;
+    }
+    let n = lines.len();
+    let span = lines.last().unwrap().t - lines[0].t;
+    assert!(
+        (n as f64 / span - 50.0).abs() < 1.0,
+        "{n} lines in {span:.2} s: not 50 Hz"
+    );
+    assert!(lines.iter().all(|l| l.st & status::OVERRUN == 0), "a loop overran");
+
+    // --- the host archytas-dcm fed the same samples agrees within 0.05°
+    let mut host = Dcm::<f32>::seed();
+    let p = profile();
+    let mut worst = 0.0f64;
+    for (k, l) in lines.iter().enumerate() {
+        if l.st & (status::GYRO_FAIL | status::ACCEL_FAIL) != 0 {
+            continue;
+        }
+        let a = &l.an;
+        let g = Vector3::new(
+            counts_to_si(a[0], ofs[0], GYRO_RAD_PER_COUNT),
+            counts_to_si(a[1], ofs[1], GYRO_RAD_PER_COUNT),
+            counts_to_si(a[2], ofs[2], GYRO_RAD_PER_COUNT),
+        );
+        let acc = Vector3::new(
+            counts_to_si(a[3], ofs[3], ACC_MS2_PER_COUNT),
+            counts_to_si(a[4], ofs[4], ACC_MS2_PER_COUNT),
+            counts_to_si(a[5], ofs[5], ACC_MS2_PER_COUNT),
+        );
+        let mag_loop = (k + 1) % 5 == 0 && l.st & status::MAG_FAIL == 0;
+        let m = mag_loop.then(|| mag_normalized(&[a[6], a[7], a[8]], &p));
+        host.update(g, acc, m, l.dt_us as f32 * 1e-6);
+        let e = host.euler();
+        let h = [e.roll as f64 / DEG, e.pitch as f64 / DEG, e.yaw as f64 / DEG];
+        for i in 0..3 {
+            let d = angle_diff(h[i], l.ang[i]);
+            worst = worst.max(d);
+            assert!(
+                d <= 0.05,
+                "loop {k} (t {:.2} s) axis {i}: firmware {:?} vs host {:?}",
+                l.t,
+                l.ang,
+                h
+            );
+        }
+    }
+
+    // --- the motion is followed (roll, pitch, yaw of the script)
+    let at = |t: f64| {
+        lines
+            .iter()
+            .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+            .unwrap()
+    };
+    let r = at(4.0);
+    assert!((r.ang[0] - 45.0).abs() < 3.0, "roll at 4 s: {:?}", r.ang);
+    let r = at(6.0);
+    assert!((r.ang[1] - 30.0).abs() < 3.0, "pitch at 6 s: {:?}", r.ang);
+    for t in [8.0, 9.0, 9.4] {
+        let l = at(t);
+        let ty = truth_yaw
+            .iter()
+            .min_by(|a, b| (a.0 - l.t).abs().total_cmp(&(b.0 - l.t).abs()))
+            .unwrap()
+            .1;
+        assert!(
+            angle_diff(l.ang[2], ty) < 3.0,
+            "yaw at {t} s: firmware {:?} vs truth {ty:.2}",
+            l.ang
+        );
+    }
+
+    // --- the bus fault is reported and survived
+    let faulted: Vec<&Line> = lines.iter().filter(|l| l.st & status::GYRO_FAIL != 0).collect();
+    assert!(!faulted.is_empty(), "bus fault not reported");
+    assert!(
+        faulted.iter().all(|l| (FAULT.0 - 0.1..FAULT.1 + 0.1).contains(&l.t)),
+        "fault outside the window"
+    );
+    let after: Vec<&Line> = lines.iter().filter(|l| l.t > FAULT.1 + 0.1).collect();
+    assert!(
+        after.len() > 100 && after.iter().all(|l| l.st == 0),
+        "not recovered after the bus fault"
+    );
+    // --- the disturbance pulls the seed's yaw (it has no rejection), and it comes back
+    let d = at(DISTURBANCE.1 - 0.05).ang[2];
+    assert!(angle_diff(d, 90.0) > 5.0, "disturbance had no effect: yaw {d}");
+    let back = lines.last().unwrap().ang[2];
+    assert!(
+        angle_diff(back, 90.0) < 2.0,
+        "yaw did not return after the disturbance: {back}"
+    );
+
+    // --- measurements
+    report(mcu, &sim, n, worst);
+}
+
+fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64) {
+    let mk = &sim.s.marks;
+    let (mut filt, mut filt_mag, mut busy, mut busy_mag, mut read, mut mag_read, mut output) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut i = 0;
+    while i < mk.len() {
+        if mk[i].0 != marks::LOOP_START {
+            i += 1;
+            continue;
+        }
+        let mut j = i + 1;
+        while j < mk.len() && mk[j].0 != marks::LOOP_START {
+            j += 1;
+        }
+        let seg = &mk[i..j];
+        let c = |id: u8| seg.iter().find(|m| m.0 == id).map(|m| m.1);
+        let has_mag = c(marks::COMPASS_START).is_some();
+        if let (Some(s), Some(e), Some(r), Some(f0), Some(f1)) = (
+            c(marks::LOOP_START),
+            c(marks::LOOP_END),
+            c(marks::READ_DONE),
+            c(marks::FILTER_START),
+            c(marks::FILTER_END),
+        ) {
+            if has_mag {
+                filt_mag.push(f1 - f0);
+                busy_mag.push(e - s);
+                mag_read.push(c(marks::COMPASS_END).unwrap() - c(marks::COMPASS_START).unwrap());
+            } else {
+                filt.push(f1 - f0);
+                busy.push(e - s);
+                read.push(r - s);
+                output.push(e - f1);
+            }
+        }
+        i = j;
+    }
+    let max = |v: &[u64]| *v.iter().max().unwrap_or(&0);
+    let s = format!(
+        "firmware on {mcu:?} under simavr: {n} loops, host DCM agreement worst {worst:.3} deg\n\
+         DCM step (update + Euler), no-mag loops: mean {:.0} max {} cycles (budget 24000, C 39680)\n\
+         DCM step on mag loops: mean {:.0} max {}; compass heading = difference {:.0} cycles (budget 8000, C 13302)\n\
+         magnetometer read (I2C): mean {:.0} cycles\n\
+         busy per 50 Hz loop, compass loops excluded: mean {:.0} max {} cycles (budget 38000, C ~76600)\n\
+         \x20 of which gyro+accel read {:.0}, output {:.0}; busy on compass loops: mean {:.0} max {}\n\
+         peak stack {} B (RAMEND - min SP)\n",
+        mean(&filt),
+        max(&filt),
+        mean(&filt_mag),
+        max(&filt_mag),
+        mean(&filt_mag) - mean(&filt),
+        mean(&mag_read),
+        mean(&busy),
+        max(&busy),
+        mean(&read),
+        mean(&output),
+        mean(&busy_mag),
+        max(&busy_mag),
+        sim.peak_stack()
+    );
+    println!("{s}");
+    let out = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../archytas-firmware/target")
+        .join(format!("sim-report-{}.txt", mcu.name()));
+    let _ = std::fs::write(out, s);
+}
+
+#[test]
+fn e2e_atmega168() {
+    run(Mcu::Atmega168);
+}
+
+#[test]
+fn e2e_atmega328p() {
+    run(Mcu::Atmega328p);
+}
