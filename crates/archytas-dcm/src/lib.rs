@@ -169,8 +169,9 @@ pub struct DcmParams<T> {
     /// Bound on each component of the roll/pitch error used for the correction (sine of an
     /// angle; the correction rate is then at most `Kp · bound`). `≥ 1`: no bound (the seed).
     pub max_tilt_error: T,
-    /// Anti-windup: the integrator only accumulates while the error is below this (sine of an
-    /// angle; `≥ 1` disables the check).
+    /// Anti-windup: the error fed to the integrator is clamped to this, per component (sine of
+    /// an angle; `≥ 1`: no clamp, the seed), so transients move the bias estimate at a bounded
+    /// rate while a true bias is still learned.
     pub integrate_max_error: T,
     /// Magnetic-disturbance rejection, or `None` (the seed).
     pub mag_rejection: Option<MagRejection<T>>,
@@ -256,6 +257,8 @@ struct Coeffs<T> {
     inv_band: T,
     /// max_tilt_error in internal units.
     max_tilt: T,
+    /// integrate_max_error in internal accelerometer units.
+    max_int: T,
     /// 1 / accel_lowpass (0: off).
     inv_tau_lp: T,
     kp_rp: T,
@@ -294,6 +297,7 @@ impl<T: Real> Coeffs<T> {
                 inv_band,
                 max_tilt: p.max_tilt_error * T::lit(SEED_GRAVITY_COUNTS),
                 inv_tau_lp,
+                max_int: p.integrate_max_error * T::lit(SEED_GRAVITY_COUNTS),
                 kp_rp,
                 ki_rp,
                 kp_y,
@@ -316,6 +320,7 @@ impl<T: Real> Coeffs<T> {
                     inv_band,
                     max_tilt: p.max_tilt_error,
                     inv_tau_lp,
+                    max_int: p.integrate_max_error,
                     kp_rp,
                     ki_rp: kp_rp / tb,
                     kp_y,
@@ -746,8 +751,9 @@ impl<T: Real> Dcm<T> {
                 self.accel_weight = w;
                 if w > T::ZERO {
                     omega_p = e * (self.k.kp_rp * kp_mul * w);
-                    if integrate && e.amax() * self.k.inv_gravity <= max_err {
-                        self.omega_i += e * (self.k.ki_rp * dt_i * w);
+                    if integrate {
+                        let ei = e.clamp_components(self.k.max_int);
+                        self.omega_i += ei * (self.k.ki_rp * dt_i * w);
                     }
                 } else {
                     flags.insert(UpdateFlags::ACCEL_IGNORED);
@@ -785,8 +791,9 @@ impl<T: Real> Dcm<T> {
             Some(ec) => {
                 let e_y = row2 * ec;
                 omega_p += e_y * (self.k.kp_y * kp_mul);
-                if integrate && ec.abs() <= max_err {
-                    self.omega_i += e_y * (self.k.ki_y * dt_i);
+                if integrate {
+                    let ei = row2 * ec.clamp(-max_err, max_err);
+                    self.omega_i += ei * (self.k.ki_y * dt_i);
                 }
                 self.error_course = ec;
                 if self.params.yaw_source == YawSource::Horizontal {
