@@ -108,6 +108,7 @@ pub struct State<T> {
     last_mag_corr: T,
     last_acc_used: bool,
     last_mag_used: bool,
+    mag_processed: bool,
     pending: UpdateFlags,
 }
 
@@ -145,6 +146,7 @@ impl<T: Real> State<T> {
             last_mag_corr: T::ZERO,
             last_acc_used: false,
             last_mag_used: false,
+            mag_processed: false,
             pending: UpdateFlags::NONE,
         }
     }
@@ -410,12 +412,15 @@ impl<T: Real> QuatAhrs<T> {
         if !mag.is_usable_direction() {
             return UpdateFlags::MAG_REJECTED;
         }
+        // Scale by the largest component first so that the norm cannot overflow.
         let scale = mag.amax();
         let dir = mag / scale;
-        let norm = dir.norm() * scale;
+        let n = dir.norm();
+        let norm = n * scale;
         if !norm.is_finite() || !(norm > T::ZERO) {
             return UpdateFlags::MAG_REJECTED;
         }
+        let dir = dir / n;
         let q = self.gyro_unit();
         let s = &mut self.state;
         s.mag_s = q.rotate(dir);
@@ -538,6 +543,7 @@ impl<T: Real> QuatAhrs<T> {
         // Heading correction from the magnetometer.
         s.mag_period += block_time;
         s.last_mag_used = false;
+        s.mag_processed = s.mag_fresh;
         if s.mag_fresh {
             s.mag_fresh = false;
             let period = s.mag_period;
@@ -597,6 +603,13 @@ impl<T: Real> QuatAhrs<T> {
                         m.cand_time = T::ZERO;
                         m.cand_norm = m.norm;
                         m.cand_dip = m.dip;
+                    }
+                    // A single sample far off the reference is not used even before the
+                    // low-passed detector has flagged the disturbance.
+                    let raw_near = (norm - m.ref_norm).abs() < p.mag_norm_th * m.ref_norm
+                        && (dip - m.ref_dip).abs() < p.mag_dip_th;
+                    if p.mag_raw_gate && !m.disturbed && !raw_near && m.reject_time <= p.mag_max_rejection_time {
+                        gain = T::ZERO;
                     }
                     if m.disturbed {
                         if m.reject_time <= p.mag_max_rejection_time {
@@ -686,7 +699,7 @@ impl<T: Real> Estimator<T> for QuatAhrs<T> {
             }
         }
         let s = &self.state;
-        if s.mag.disturbed && mag.is_some() {
+        if (s.mag.disturbed || (s.mag_processed && !s.last_mag_used)) && mag.is_some() {
             flags.insert(UpdateFlags::MAG_IGNORED);
         }
         flags | self.status_flags()

@@ -45,6 +45,9 @@ pub struct Params<T> {
     pub motion_bias: bool,
     /// Enables magnetic disturbance detection and rejection.
     pub mag_rejection: bool,
+    /// Also skip the heading correction for a single magnetometer sample outside the reference
+    /// tolerances, before the (low-passed) detector has flagged a disturbance.
+    pub mag_raw_gate: bool,
 
     /// Initial bias uncertainty, 1σ (rad/s); also the cap on the bias variance.
     pub bias_sigma_init: T,
@@ -110,6 +113,7 @@ impl<T: Real> Default for Params<T> {
             rest_bias: true,
             motion_bias: true,
             mag_rejection: true,
+            mag_raw_gate: true,
             bias_sigma_init: deg(0.5),
             bias_random_walk: deg(0.01),
             bias_max: deg(2.0),
