@@ -242,7 +242,8 @@ impl<T: Real> MinMax<T> {
     }
     /// The seed's normalisation (6.3), per axis: `c = (m − s·min)/(max − min) − s·0.5`, where
     /// `m = s·raw` is the sign-mapped reading (`magnetom_x = SENSOR_SIGN[6]·raw`) and `min`, `max`
-    /// are raw. Output in [−0.5, 0.5] per axis over the calibration set (dimensionless).
+    /// are raw. Output in [−0.5, 0.5] per axis over the calibration set (dimensionless);
+    /// [`CalibError::NonFinite`] for a non-finite reading.
     pub fn normalise(&self, m: Vector3<T>, sign: [i8; 3]) -> Result<Vector3<T>, CalibError> {
         let r = self.ranges()?;
         let mut c = Vector3::zeros();
@@ -250,21 +251,32 @@ impl<T: Real> MinMax<T> {
             let s = sgn::<T>(sign[i]);
             c[i] = (m[i] - s * self.min[i]) / r[i] - s * T::HALF;
         }
-        Ok(c)
+        if c.is_finite() {
+            Ok(c)
+        } else {
+            Err(CalibError::NonFinite)
+        }
     }
     /// The same calibration as a [`SensorCalibration`] applied to the raw reading: offset = the
     /// centre (max + min)/2, matrix = diag(r̄ / rᵢ) with rᵢ the half-range and r̄ their mean, so
     /// the corrected field keeps the input unit (hard iron and axis scale only, no cross terms).
     pub fn calibration(&self) -> Result<SensorCalibration<T>, CalibError> {
         let r = self.ranges()?;
-        let mean = (r.x + r.y + r.z) / T::lit(3.0);
-        let offset = (self.max + self.min) * T::HALF;
+        // Written so that no intermediate overflows for finite limits.
+        let third = T::ONE / T::lit(3.0);
+        let mean = r.x * third + r.y * third + r.z * third;
+        let offset = self.min + r * T::HALF;
         let matrix = Matrix3::from_diagonal(Vector3::new(mean / r.x, mean / r.y, mean / r.z));
-        Ok(SensorCalibration {
+        let cal = SensorCalibration {
             offset,
             matrix,
             source: CalibrationSource::MinMax,
-        })
+        };
+        if cal.is_finite() {
+            Ok(cal)
+        } else {
+            Err(CalibError::NonFinite)
+        }
     }
 }
 
@@ -343,6 +355,10 @@ mod tests {
             Err(CalibError::TooFewSamples { have: 0, need: 2 })
         );
         assert!(!mm.push(Vector3::new(f32::NAN, 0.0, 0.0)));
+        assert_eq!(
+            thesis().normalise(Vector3::new(f64::NAN, 0.0, 0.0), [1; 3]),
+            Err(CalibError::NonFinite)
+        );
         for _ in 0..10 {
             mm.push(Vector3::new(3.0, 3.0, 3.0));
         }
