@@ -20,7 +20,7 @@ proptest! {
             mm.push(*p);
         }
         let s = signs.map(|b| if b { 1i8 } else { -1 });
-        if let Ok(_) = mm.calibration() {
+        if mm.calibration().is_ok() {
             for p in &pts {
                 let m = archytas_calib::SensorSign::apply(s, *p);
                 let c = mm.normalise(m, s).unwrap();
