@@ -3,7 +3,7 @@
 //! State order, as in the seed: `[x, y, vx, vy, ax, ay]` (m, m/s, m/s²); with GPS input x is north and y east.
 //! Measurement: the position `[x, y]` (m), z = H x with H = [I₂ 0 0].
 
-use nalgebra::{Matrix2, RealField, SMatrix, SVector, Vector2};
+use nalgebra::{Matrix1, Matrix2, Matrix3, RealField, SMatrix, SVector, Vector2, Vector3};
 
 use crate::gate::Gate;
 use crate::linear::{CovarianceUpdate, KalmanError, KalmanFilter, UpdateInfo};
@@ -108,38 +108,61 @@ impl<T: RealField + Copy> Default for CaConfig<T> {
     }
 }
 
+/// Per-axis (position, velocity, acceleration) transition; `half_dt2` selects the ½dt² term the seed omits.
+fn axis_transition<T: RealField + Copy>(dt: T, half_dt2: bool) -> Matrix3<T> {
+    let c = if half_dt2 { dt * dt * lit(0.5) } else { T::zero() };
+    Matrix3::new(T::one(), dt, c, T::zero(), T::one(), dt, T::zero(), T::zero(), T::one())
+}
+
+/// Per-axis process noise: the seed's I₃, or the white-noise-jerk block of [`white_noise_jerk_q`].
+fn axis_q<T: RealField + Copy>(model: ProcessModel<T>, dt: T) -> Matrix3<T> {
+    match model {
+        ProcessModel::Seed => Matrix3::identity(),
+        ProcessModel::WhiteNoiseJerk { jerk_psd } => {
+            let q6 = white_noise_jerk_q(dt, jerk_psd);
+            Matrix3::from_fn(|i, j| q6[(2 * i, 2 * j)])
+        }
+    }
+}
+
 /// Planar position filter with state `[x, y, vx, vy, ax, ay]`: the seed's 6-state MATLAB filter ([`Self::seed`])
 /// or a correct constant-acceleration model ([`Self::new`], [`Default`]).
+///
+/// Both models treat the two axes alike and independently: Q and R = r·I₂ are block-diagonal by axis with equal
+/// blocks, and P₀ is too, so the covariance of (y, vy, ay) always equals that of (x, vx, ax) and their
+/// cross-covariance stays zero. The filter therefore runs one 3-state [`KalmanFilter`] for (x, vx, ax), whose
+/// covariance and gain also serve (y, vy, ay): exactly the numbers of the 6×6 form (test
+/// `decoupled_position_filter_equals_the_6_state_filter`) at a fraction of the cost. [`Self::state`],
+/// [`Self::covariance`] and [`UpdateInfo`] are given in the 6-state layout.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PositionFilter<T: RealField + Copy> {
-    filter: KalmanFilter<T, 6>,
+    /// (x, vx, ax) and the per-axis covariance shared by both axes.
+    x_axis: KalmanFilter<T, 3>,
+    /// (y, vy, ay).
+    y_axis: Vector3<T>,
     model: ProcessModel<T>,
-    dt: T,
-    f: Matrix6<T>,
-    q: Matrix6<T>,
-    h: Matrix2x6<T>,
-    r: Matrix2<T>,
+    f: Matrix3<T>,
+    q: Matrix3<T>,
+    r: T,
 }
 
 impl<T: RealField + Copy> PositionFilter<T> {
     /// The seed's MATLAB filter exactly (seed §6): dt = 1, A without ½dt², H = [I₂ 0], Q = I₆, R = 1000·I₂,
     /// x₀ = 0, P₀ = 0, and the short covariance update P = P⁻ − K H P⁻.
     pub fn seed() -> Self {
-        let dt = T::one();
         Self {
-            filter: KalmanFilter::from_raw(SVector::zeros(), SMatrix::zeros(), CovarianceUpdate::Short),
+            x_axis: KalmanFilter::from_raw(SVector::zeros(), SMatrix::zeros(), CovarianceUpdate::Short),
+            y_axis: Vector3::zeros(),
             model: ProcessModel::Seed,
-            dt,
-            f: seed_transition(dt),
-            q: Matrix6::identity(),
-            h: position_h(),
-            r: Matrix2::identity() * lit::<T>(1000.0),
+            f: axis_transition(T::one(), false),
+            q: Matrix3::identity(),
+            r: lit(1000.0),
         }
     }
 
     /// The correct constant-acceleration model: exact F(dt) with ½dt², white-noise-jerk Q, R = σ²·I₂, x₀ = 0 and
-    /// P₀ = diag(initial_sigma²). `Err(InvalidParameter)` / `Err(InvalidTimeStep)` for non-positive or non-finite
-    /// settings.
+    /// P₀ = diag(initial_sigma²) per axis. `Err(InvalidParameter)` / `Err(InvalidTimeStep)` for non-positive or
+    /// non-finite settings.
     pub fn new(config: CaConfig<T>) -> Result<Self, KalmanError> {
         let CaConfig {
             dt,
@@ -167,16 +190,15 @@ impl<T: RealField + Copy> PositionFilter<T> {
             covariance_update,
         } = config;
         let [sp, sv, sa] = initial_sigma;
-        let p0 = Matrix6::from_diagonal(&Vector6::from([sp * sp, sp * sp, sv * sv, sv * sv, sa * sa, sa * sa]));
-        let filter = KalmanFilter::from_raw(Vector6::zeros(), p0, covariance_update);
+        let p0 = Matrix3::from_diagonal(&Vector3::new(sp * sp, sv * sv, sa * sa));
+        let model = ProcessModel::WhiteNoiseJerk { jerk_psd };
         Self {
-            filter,
-            model: ProcessModel::WhiteNoiseJerk { jerk_psd },
-            dt,
-            f: ca_transition(dt),
-            q: white_noise_jerk_q(dt, jerk_psd),
-            h: position_h(),
-            r: Matrix2::identity() * (position_sigma * position_sigma),
+            x_axis: KalmanFilter::from_raw(Vector3::zeros(), p0, covariance_update),
+            y_axis: Vector3::zeros(),
+            model,
+            f: axis_transition(dt, true),
+            q: axis_q(model, dt),
+            r: position_sigma * position_sigma,
         }
     }
 
@@ -185,74 +207,135 @@ impl<T: RealField + Copy> PositionFilter<T> {
         self.model
     }
 
-    /// The underlying linear filter (state `[x, y, vx, vy, ax, ay]`).
-    pub fn filter(&self) -> &KalmanFilter<T, 6> {
-        &self.filter
+    /// State `[x, y, vx, vy, ax, ay]` (m, m/s, m/s²).
+    pub fn state(&self) -> Vector6<T> {
+        let (a, b) = (self.x_axis.state(), self.y_axis);
+        Vector6::from([a.x, b.x, a.y, b.y, a.z, b.z])
     }
 
-    /// Mutable access to the underlying linear filter (e.g. to set the initial estimate).
-    pub fn filter_mut(&mut self) -> &mut KalmanFilter<T, 6> {
-        &mut self.filter
+    /// Covariance of [`Self::state`]: block-diagonal by axis, the same 3×3 block on each.
+    pub fn covariance(&self) -> Matrix6<T> {
+        expand(self.x_axis.covariance())
     }
 
-    /// Transition matrix of the nominal step.
-    pub fn transition(&self) -> &Matrix6<T> {
-        &self.f
+    /// Covariance of one axis's (position, velocity, acceleration), the same for both axes.
+    pub fn axis_covariance(&self) -> &Matrix3<T> {
+        self.x_axis.covariance()
     }
 
-    /// Process noise of the nominal step.
-    pub fn process_noise(&self) -> &Matrix6<T> {
-        &self.q
-    }
-
-    /// Measurement noise covariance R (m²).
-    pub fn measurement_noise(&self) -> &Matrix2<T> {
-        &self.r
-    }
-
-    /// Sets R (m²); refused unless finite.
-    pub fn set_measurement_noise(&mut self, r: Matrix2<T>) -> Result<(), KalmanError> {
-        if !r.iter().all(|v| v.is_finite()) {
+    /// Sets the state `[x, y, vx, vy, ax, ay]` and the per-axis covariance of (position, velocity, acceleration),
+    /// shared by both axes.
+    pub fn set_estimate(&mut self, x: Vector6<T>, axis_covariance: Matrix3<T>) -> Result<(), KalmanError> {
+        let y = Vector3::new(x[1], x[3], x[5]);
+        if !y.iter().all(|v| v.is_finite()) {
             return Err(KalmanError::NonFiniteInput);
         }
-        self.r = r;
+        self.x_axis
+            .set_estimate(Vector3::new(x[0], x[2], x[4]), axis_covariance)?;
+        self.y_axis = y;
         Ok(())
     }
 
-    /// F(dt) and Q(dt) of the model for a step of `dt` seconds.
+    /// Transition matrix F of the nominal step (6×6 layout).
+    pub fn transition(&self) -> Matrix6<T> {
+        expand(&self.f)
+    }
+
+    /// Process noise Q of the nominal step (6×6 layout).
+    pub fn process_noise(&self) -> Matrix6<T> {
+        expand(&self.q)
+    }
+
+    /// Measurement noise variance r per axis (m²); R = r·I₂.
+    pub fn measurement_noise(&self) -> T {
+        self.r
+    }
+
+    /// Sets R = `variance`·I₂ (m²); refused unless positive and finite.
+    pub fn set_measurement_noise(&mut self, variance: T) -> Result<(), KalmanError> {
+        if !(variance.is_finite() && variance > T::zero()) {
+            return Err(KalmanError::InvalidParameter);
+        }
+        self.r = variance;
+        Ok(())
+    }
+
+    /// F(dt) and Q(dt) of the model for a step of `dt` seconds (6×6 layout).
     pub fn model_matrices(&self, dt: T) -> Result<(Matrix6<T>, Matrix6<T>), KalmanError> {
+        let (f, q) = self.axis_matrices(dt)?;
+        Ok((expand(&f), expand(&q)))
+    }
+
+    fn axis_matrices(&self, dt: T) -> Result<(Matrix3<T>, Matrix3<T>), KalmanError> {
         if !(dt.is_finite() && dt > T::zero()) {
             return Err(KalmanError::InvalidTimeStep);
         }
-        Ok(match self.model {
-            ProcessModel::Seed => (seed_transition(dt), Matrix6::identity()),
-            ProcessModel::WhiteNoiseJerk { jerk_psd } => (ca_transition(dt), white_noise_jerk_q(dt, jerk_psd)),
-        })
+        let half_dt2 = matches!(self.model, ProcessModel::WhiteNoiseJerk { .. });
+        Ok((axis_transition(dt, half_dt2), axis_q(self.model, dt)))
     }
 
-    /// Prediction over the nominal step (precomputed F, Q).
+    fn predict_with(&mut self, f: &Matrix3<T>, q: &Matrix3<T>) -> Result<(), KalmanError> {
+        let y = f * self.y_axis;
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err(KalmanError::NonFiniteResult);
+        }
+        self.x_axis.predict(f, q)?;
+        self.y_axis = y;
+        Ok(())
+    }
+
+    /// Prediction over the nominal step.
     pub fn predict(&mut self) -> Result<(), KalmanError> {
-        self.filter.predict(&self.f, &self.q)
+        let (f, q) = (self.f, self.q);
+        self.predict_with(&f, &q)
     }
 
     /// Prediction over `dt` seconds.
     pub fn predict_dt(&mut self, dt: T) -> Result<(), KalmanError> {
-        let (f, q) = self.model_matrices(dt)?;
-        self.filter.predict(&f, &q)
+        let (f, q) = self.axis_matrices(dt)?;
+        self.predict_with(&f, &q)
     }
 
-    /// Position update with measurement `z = [x, y]` (m), optionally gated.
+    /// Position update with measurement `z = [x, y]` (m), optionally gated on the 2-dof NIS of both axes together.
     pub fn update(&mut self, z: Vector2<T>, gate: Option<Gate<T>>) -> Result<UpdateInfo<T, 6, 2>, KalmanError> {
-        match gate {
-            Some(g) => self.filter.update_gated(&z, &self.h, &self.r, g),
-            None => self.filter.update(&z, &self.h, &self.r),
+        if !z.y.is_finite() {
+            return Err(KalmanError::NonFiniteInput);
         }
+        let h = SMatrix::<T, 1, 3>::new(T::one(), T::zero(), T::zero());
+        let mut x_axis = self.x_axis;
+        let ix = x_axis.update(&SVector::<T, 1>::new(z.x), &h, &Matrix1::new(self.r))?;
+        // The y axis has the same prior covariance, so the same S and gain.
+        let s = ix.s.x;
+        let innovation_y = z.y - self.y_axis.x;
+        let nis = ix.nis + innovation_y * innovation_y / s;
+        let y_axis = self.y_axis + ix.gain * innovation_y;
+        if !(nis.is_finite() && y_axis.iter().all(|v| v.is_finite())) {
+            return Err(KalmanError::NonFiniteResult);
+        }
+        let gated = gate.is_some_and(|g| !g.accepts(nis));
+        if !gated {
+            self.x_axis = x_axis;
+            self.y_axis = y_axis;
+        }
+        let mut gain = SMatrix::<T, 6, 2>::zeros();
+        for (i, k) in ix.gain.iter().enumerate() {
+            gain[(2 * i, 0)] = *k;
+            gain[(2 * i + 1, 1)] = *k;
+        }
+        Ok(UpdateInfo {
+            innovation: Vector2::new(ix.innovation.x, innovation_y),
+            s: Matrix2::new(s, T::zero(), T::zero(), s),
+            gain,
+            nis,
+            gated,
+        })
     }
 
-    /// One step of the seed's MATLAB function over the nominal step: predict, then update with `z`. On an update
-    /// error the prediction is kept (it is the step's valid prior); the error is returned.
+    /// One step of the seed's MATLAB function over the nominal step: predict, then update with `z`. A non-finite
+    /// `z` is refused before the prediction; on another update error the prediction is kept (it is the step's
+    /// valid prior) and the error returned.
     pub fn step(&mut self, z: Vector2<T>) -> Result<UpdateInfo<T, 6, 2>, KalmanError> {
-        if !z.iter().all(|v| v.is_finite()) {
+        if !(z.x.is_finite() && z.y.is_finite()) {
             return Err(KalmanError::NonFiniteInput);
         }
         self.predict()?;
@@ -261,8 +344,13 @@ impl<T: RealField + Copy> PositionFilter<T> {
 
     /// The filtered position y = H x (m), the seed's output.
     pub fn output(&self) -> Vector2<T> {
-        self.h * self.filter.state()
+        Vector2::new(self.x_axis.state().x, self.y_axis.x)
     }
+}
+
+/// The 6×6 interleaved-axis matrix with the same 3×3 block on each axis.
+fn expand<T: RealField + Copy>(m: &Matrix3<T>) -> Matrix6<T> {
+    Matrix6::from_fn(|i, j| if i % 2 == j % 2 { m[(i / 2, j / 2)] } else { T::zero() })
 }
 
 impl<T: RealField + Copy> Default for PositionFilter<T> {

@@ -39,6 +39,7 @@
 pub mod ca;
 pub mod gate;
 pub mod gps;
+mod kernels;
 pub mod linear;
 pub mod rts;
 pub mod scalar;

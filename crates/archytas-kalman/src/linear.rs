@@ -3,6 +3,7 @@
 use nalgebra::{Cholesky, Const, RealField, SMatrix, SVector};
 
 use crate::gate::Gate;
+use crate::kernels::{add, all_finite, mul, mul_nt};
 
 /// Why a predict, update or smoothing step was refused. The filter state is never changed when one is returned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,12 +88,18 @@ pub struct KalmanFilter<T: RealField + Copy, const N: usize> {
     covariance_update: CovarianceUpdate,
 }
 
-fn all_finite<T: RealField + Copy, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
-    m.iter().all(|v| v.is_finite())
+/// `NonFiniteInput` when an input was not finite, else `otherwise`.
+#[cold]
+fn classify(inputs_finite: bool, otherwise: KalmanError) -> KalmanError {
+    if inputs_finite {
+        otherwise
+    } else {
+        KalmanError::NonFiniteInput
+    }
 }
 
 /// (A + Aᵀ)/2.
-#[inline]
+#[inline(always)]
 pub(crate) fn symmetrise<T: RealField + Copy, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
     let half: T = nalgebra::convert(0.5);
     (a + a.transpose()) * half
@@ -184,14 +191,13 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
     /// Time update without control input: x⁻ = F x, P⁻ = F P Fᵀ + Q (seed §6, "predict").
     ///
     /// `q` must be symmetric positive semidefinite (it is symmetrised with P⁻). Refused, state unchanged, if `f` or
-    /// `q` is not finite or the result overflows.
+    /// `q` is not finite ([`KalmanError::NonFiniteInput`]) or the result overflows ([`KalmanError::NonFiniteResult`]).
     pub fn predict(&mut self, f: &SMatrix<T, N, N>, q: &SMatrix<T, N, N>) -> Result<(), KalmanError> {
-        if !all_finite(f) || !all_finite(q) {
-            return Err(KalmanError::NonFiniteInput);
-        }
-        let x = f * self.x;
-        let p = symmetrise(&(f * self.p * f.transpose() + q));
-        self.commit(x, p)
+        let x = mul(f, &self.x);
+        let p = symmetrise(&add(&mul_nt(&mul(f, &self.p), f), q));
+        // Every entry of F and Q reaches P⁻ through a product or a sum, and v·0 = NaN for v = ±∞, so a non-finite
+        // input always shows in the result: inputs are only inspected to classify an error.
+        self.commit(x, p, || all_finite(f) & all_finite(q))
     }
 
     /// Time update with a control input u (seed eq. 7.1): x⁻ = F x + B u, P⁻ = F P Fᵀ + Q.
@@ -202,21 +208,27 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
         u: &SVector<T, U>,
         q: &SMatrix<T, N, N>,
     ) -> Result<(), KalmanError> {
-        if !all_finite(f) || !all_finite(q) || !all_finite(b) || !all_finite(u) {
-            return Err(KalmanError::NonFiniteInput);
-        }
-        let x = f * self.x + b * u;
-        let p = symmetrise(&(f * self.p * f.transpose() + q));
-        self.commit(x, p)
+        let x = mul(f, &self.x) + mul(b, u);
+        let p = symmetrise(&add(&mul_nt(&mul(f, &self.p), f), q));
+        self.commit(x, p, || all_finite(f) & all_finite(q) & all_finite(b) & all_finite(u))
     }
 
-    fn commit(&mut self, x: SVector<T, N>, p: SMatrix<T, N, N>) -> Result<(), KalmanError> {
-        if !all_finite(&x) || !all_finite(&p) {
-            return Err(KalmanError::NonFiniteResult);
+    /// Stores x and P if both are finite; otherwise reports whether an input (`inputs_finite` false) or the
+    /// arithmetic was to blame, and changes nothing.
+    #[inline(always)]
+    fn commit(
+        &mut self,
+        x: SVector<T, N>,
+        p: SMatrix<T, N, N>,
+        inputs_finite: impl FnOnce() -> bool,
+    ) -> Result<(), KalmanError> {
+        if all_finite(&x) & all_finite(&p) {
+            self.x = x;
+            self.p = p;
+            Ok(())
+        } else {
+            Err(classify(inputs_finite(), KalmanError::NonFiniteResult))
         }
-        self.x = x;
-        self.p = p;
-        Ok(())
     }
 
     /// Measurement update with measurement `z`, model `h` (z = H x + v) and noise covariance `r` (seed §6: gain,
@@ -252,20 +264,18 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
         r: &SMatrix<T, M, M>,
         gate: Option<Gate<T>>,
     ) -> Result<UpdateInfo<T, N, M>, KalmanError> {
-        if !all_finite(z) || !all_finite(h) || !all_finite(r) {
-            return Err(KalmanError::NonFiniteInput);
-        }
-        // P⁻Hᵀ (N×M) and S = H P⁻ Hᵀ + R (M×M), symmetrised.
-        let pht = self.p * h.transpose();
-        let s = symmetrise(&(h * pht + r));
-        let chol = cholesky(s)?;
-        let innovation = z - h * self.x;
+        let inputs_finite = || all_finite(z) & all_finite(h) & all_finite(r);
+        // P⁻Hᵀ (N×M) and S = H P⁻ Hᵀ + R (M×M), symmetrised. A non-finite z, H or R shows in S or in the NIS.
+        let pht = mul_nt(&self.p, h);
+        let s = symmetrise(&(mul(h, &pht) + r));
+        let chol = cholesky(s).map_err(|e| classify(inputs_finite(), e))?;
+        let innovation = z - mul(h, &self.x);
         let s_inv_y = chol.solve(&innovation);
         let nis = innovation.dot(&s_inv_y);
         // K = P⁻Hᵀ S⁻¹, i.e. Kᵀ = S⁻¹ (P⁻Hᵀ)ᵀ since S is symmetric. K is N×M (the seed's "m×m" is a typo).
         let gain: SMatrix<T, N, M> = chol.solve(&pht.transpose()).transpose();
-        if !nis.is_finite() || !all_finite(&gain) {
-            return Err(KalmanError::NonFiniteResult);
+        if !(nis.is_finite() & all_finite(&gain)) {
+            return Err(classify(inputs_finite(), KalmanError::NonFiniteResult));
         }
         if let Some(g) = gate {
             if !g.accepts(nis) {
@@ -278,16 +288,19 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
                 });
             }
         }
-        let x = self.x + pht * s_inv_y;
+        let x = self.x + mul(&pht, &s_inv_y);
         let p = match self.covariance_update {
+            // (I − KH) P⁻ (I − KH)ᵀ + K R Kᵀ, with the products expanded to exploit I − KH:
+            // W = (I − KH) P⁻ = P⁻ − K (P⁻Hᵀ)ᵀ, then W (I − KH)ᵀ + K R Kᵀ = W − (W Hᵀ − K R) Kᵀ.
+            // O(N²M) instead of O(N³); still valid for any gain K, unlike the short form.
             CovarianceUpdate::Joseph => {
-                let a = SMatrix::<T, N, N>::identity() - gain * h;
-                a * self.p * a.transpose() + gain * r * gain.transpose()
+                let w = self.p - mul_nt(&gain, &pht);
+                w - mul_nt(&(mul_nt(&w, h) - mul(&gain, r)), &gain)
             }
             // P⁻ − K H P⁻ = P⁻ − K (P⁻Hᵀ)ᵀ since P⁻ is symmetric.
-            CovarianceUpdate::Short => self.p - gain * pht.transpose(),
+            CovarianceUpdate::Short => self.p - mul_nt(&gain, &pht),
         };
-        self.commit(x, symmetrise(&p))?;
+        self.commit(x, symmetrise(&p), inputs_finite)?;
         Ok(UpdateInfo {
             innovation,
             s,

@@ -114,7 +114,7 @@ fn random_run(form: CovarianceUpdate, seed: u64) -> Vec<(SVector<f64, 6>, SMatri
             let t = k as f64 * 0.2;
             let z = Vector2::new(5.0 * t, 2.0 * t * t) + normal_vec::<2>(&mut rng) * 5.0;
             kf.step(z).unwrap();
-            (*kf.filter().state(), *kf.filter().covariance())
+            (kf.state(), kf.covariance())
         })
         .collect()
 }

@@ -2,10 +2,11 @@
 #![allow(clippy::needless_range_loop)] // the transcription indexes like the MATLAB it copies
 
 use archytas_kalman::{
-    ca_transition, seed_transition, white_noise_jerk_q, Axis3, CaConfig, PositionFilter, ScalarKalman, ScalarPreset,
+    ca_transition, position_h, seed_transition, white_noise_jerk_q, Axis3, CaConfig, CovarianceUpdate, KalmanFilter,
+    PositionFilter, ScalarKalman, ScalarPreset,
 };
 use archytas_math::Vector3;
-use nalgebra::{SMatrix, Vector2};
+use nalgebra::{Matrix2, SMatrix, Vector2};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -121,9 +122,9 @@ fn seed_matches_matlab_transcription() {
         let out = kf.output();
         max_err = max_err.max((out.x - y[0]).abs()).max((out.y - y[1]).abs());
         for i in 0..6 {
-            max_err = max_err.max((kf.filter().state()[i] - x[i]).abs());
+            max_err = max_err.max((kf.state()[i] - x[i]).abs());
             for j in 0..6 {
-                max_err = max_err.max((kf.filter().covariance()[(i, j)] - p[i][j]).abs());
+                max_err = max_err.max((kf.covariance()[(i, j)] - p[i][j]).abs());
             }
         }
     }
@@ -234,14 +235,14 @@ fn ca_model_estimates_velocity_where_the_seed_model_is_half_a_step_off() {
         ca.step(z).unwrap();
     }
     let v_true = a * n as f64;
-    let seed_v = seed.filter().state()[2];
-    let ca_v = ca.filter().state()[2];
+    let seed_v = seed.state()[2];
+    let ca_v = ca.state()[2];
     assert!((ca_v - v_true).abs() < 1e-3, "ca v {ca_v} vs {v_true}");
     assert!(
         (seed_v - (v_true + a / 2.0)).abs() < 1e-3,
         "seed v {seed_v} vs {v_true}"
     );
-    assert!((ca.filter().state()[4] - a).abs() < 1e-4);
+    assert!((ca.state()[4] - a).abs() < 1e-4);
 }
 
 #[test]
@@ -317,4 +318,45 @@ fn scalar_filter_refuses_bad_data_and_bad_settings() {
     let before = a;
     assert_eq!(a.update(Vector3::new(1.0, f32::NAN, 0.0)), None);
     assert_eq!(a, before);
+}
+
+#[test]
+fn decoupled_position_filter_equals_the_6_state_filter() {
+    // PositionFilter runs two 3-state filters; the generic 6-state filter with the 6×6 matrices must agree.
+    let zs = noisy_track(200);
+    for (mut pf, form) in [
+        (PositionFilter::<f64>::seed(), CovarianceUpdate::Short),
+        (
+            PositionFilter::<f64>::new(CaConfig {
+                dt: 0.3,
+                position_sigma: 4.0,
+                ..CaConfig::default()
+            })
+            .unwrap(),
+            CovarianceUpdate::Joseph,
+        ),
+    ] {
+        let (f, q) = (pf.transition(), pf.process_noise());
+        let r = Matrix2::identity() * pf.measurement_noise();
+        let h = position_h::<f64>();
+        let mut kf = KalmanFilter::new(pf.state(), pf.covariance())
+            .unwrap()
+            .with_covariance_update(form);
+        let mut worst: f64 = 0.0;
+        for z in &zs {
+            let z = Vector2::new(z[0], z[1]);
+            let a = pf.step(z).unwrap();
+            kf.predict(&f, &q).unwrap();
+            let b = kf.update(&z, &h, &r).unwrap();
+            let scale = 1.0 + kf.covariance().amax().max(kf.state().amax());
+            worst = worst.max((pf.state() - kf.state()).amax() / scale);
+            worst = worst.max((pf.covariance() - kf.covariance()).amax() / scale);
+            worst = worst
+                .max((a.gain - b.gain).amax())
+                .max((a.nis - b.nis).abs())
+                .max((a.s - b.s).amax() / scale);
+            worst = worst.max((a.innovation - b.innovation).amax() / scale);
+        }
+        assert!(worst < 1e-10, "{:?}: {worst}", pf.model());
+    }
 }
