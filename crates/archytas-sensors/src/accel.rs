@@ -89,6 +89,46 @@ pub enum AccelOdr {
 }
 
 impl AccelOdr {
+    /// Every rate, for tests and tables.
+    pub const ALL: [AccelOdr; 15] = [
+        AccelOdr::PowerDown,
+        AccelOdr::Hz0_5,
+        AccelOdr::Hz1,
+        AccelOdr::Hz2,
+        AccelOdr::Hz5,
+        AccelOdr::Hz10,
+        AccelOdr::Hz25,
+        AccelOdr::Hz50,
+        AccelOdr::Hz100,
+        AccelOdr::Hz200,
+        AccelOdr::Hz400,
+        AccelOdr::Hz1000,
+        AccelOdr::Hz1344,
+        AccelOdr::Hz1620,
+        AccelOdr::Hz5376,
+    ];
+
+    /// The rate in mHz (integer, for timing without float math; 0 when powered down).
+    pub const fn millihertz(self) -> u32 {
+        match self {
+            AccelOdr::PowerDown => 0,
+            AccelOdr::Hz0_5 => 500,
+            AccelOdr::Hz1 => 1_000,
+            AccelOdr::Hz2 => 2_000,
+            AccelOdr::Hz5 => 5_000,
+            AccelOdr::Hz10 => 10_000,
+            AccelOdr::Hz25 => 25_000,
+            AccelOdr::Hz50 => 50_000,
+            AccelOdr::Hz100 => 100_000,
+            AccelOdr::Hz200 => 200_000,
+            AccelOdr::Hz400 => 400_000,
+            AccelOdr::Hz1000 => 1_000_000,
+            AccelOdr::Hz1344 => 1_344_000,
+            AccelOdr::Hz1620 => 1_620_000,
+            AccelOdr::Hz5376 => 5_376_000,
+        }
+    }
+
     /// The rate in Hz (0 when powered down).
     pub const fn hz(self) -> f32 {
         match self {
@@ -535,6 +575,13 @@ mod tests {
         assert_eq!(valid[0], (8 * 3 + 2 + 2) * 4 * 2);
         // DLH: 10 rates × 2 modes (normal, high resolution) × 3 scales × BDU.
         assert_eq!(valid[1], 10 * 2 * 3 * 2);
+    }
+
+    #[test]
+    fn rates_in_hz_and_millihertz_agree() {
+        for odr in AccelOdr::ALL {
+            assert_eq!((odr.hz() * 1000.0) as u32, odr.millihertz(), "{odr:?}");
+        }
     }
 
     #[test]

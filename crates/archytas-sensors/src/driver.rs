@@ -35,8 +35,9 @@ impl GyroState {
     /// Settling wait after leaving power-down: [`GYRO_TURN_ON_PERIODS`](crate::GYRO_TURN_ON_PERIODS) output
     /// periods at the configured rate, µs.
     pub(crate) fn turn_on_us(&self) -> u32 {
-        let hz = self.config().odr.hz(self.chip.unwrap_or(GyroChip::L3gd20));
-        (crate::GYRO_TURN_ON_PERIODS as f32 * 1e6 / hz) as u32 + 1
+        let mhz = self.config().odr.millihertz(self.chip.unwrap_or(GyroChip::L3gd20));
+        // Every gyro rate is a whole number of Hz.
+        crate::GYRO_TURN_ON_PERIODS * 1_000_000 / (mhz / 1000) + 1
     }
 }
 
@@ -81,11 +82,9 @@ impl AccelState {
 
     /// Turn-on wait: one output period plus 1 ms, µs.
     pub(crate) fn turn_on_us(&self) -> u32 {
-        let hz = self.config().map(|c| c.odr.hz()).unwrap_or(0.0);
-        if hz > 0.0 {
-            (1e6 / hz) as u32 + 1000
-        } else {
-            1000
+        match self.config().map(|c| c.odr.millihertz()) {
+            Some(mhz) if mhz > 0 => 1_000_000_000 / mhz + 1000,
+            _ => 1000,
         }
     }
 }
@@ -121,7 +120,17 @@ impl MagState {
 
     /// Wait for the first conversion after entering continuous mode: one output period plus 1 ms, µs.
     pub(crate) fn turn_on_us(&self) -> u32 {
-        (1e6 / self.config().odr.hz()) as u32 + 1000
+        1_000_000_000 / self.config().odr.millihertz() + 1000
+    }
+}
+
+/// The scales of the cached settings of the three chips.
+pub(crate) fn scales(gyro: &GyroState, accel: &AccelState, mag: &MagState) -> crate::Scales {
+    crate::Scales {
+        gyro: gyro.config().full_scale,
+        accel_mg_per_digit: accel.mg_per_digit(),
+        accel_bits: accel.resolution_bits(),
+        mag_lsb_per_gauss: mag.lsb_per_gauss(),
     }
 }
 
@@ -188,10 +197,12 @@ macro_rules! define_drivers {
         }
 
         impl<I2C: $I2cTrait> L3g<I2C> {
+            #[inline(never)]
             $($asy)? fn write_reg(&mut self, reg: u8, value: u8) -> Result<(), Error<I2C::Error>> {
                 io!(self.i2c.write(self.st.address, &[reg, value])).map_err(Error::Bus)
             }
 
+            #[inline(never)]
             $($asy)? fn read_regs(&mut self, reg: u8, buf: &mut [u8]) -> Result<(), Error<I2C::Error>> {
                 io!(self.i2c.write_read(self.st.address, &[reg], buf)).map_err(Error::Bus)
             }
@@ -352,10 +363,12 @@ macro_rules! define_drivers {
         }
 
         impl<I2C: $I2cTrait> Lsm303Accel<I2C> {
+            #[inline(never)]
             $($asy)? fn write_reg(&mut self, reg: u8, value: u8) -> Result<(), Error<I2C::Error>> {
                 io!(self.i2c.write(self.st.address, &[reg, value])).map_err(Error::Bus)
             }
 
+            #[inline(never)]
             $($asy)? fn read_regs(&mut self, reg: u8, buf: &mut [u8]) -> Result<(), Error<I2C::Error>> {
                 io!(self.i2c.write_read(self.st.address, &[reg], buf)).map_err(Error::Bus)
             }
@@ -483,10 +496,12 @@ macro_rules! define_drivers {
         }
 
         impl<I2C: $I2cTrait> Lsm303Mag<I2C> {
+            #[inline(never)]
             $($asy)? fn write_reg(&mut self, reg: u8, value: u8) -> Result<(), Error<I2C::Error>> {
                 io!(self.i2c.write(self.st.address, &[reg, value])).map_err(Error::Bus)
             }
 
+            #[inline(never)]
             $($asy)? fn read_regs(&mut self, reg: u8, buf: &mut [u8]) -> Result<(), Error<I2C::Error>> {
                 io!(self.i2c.write_read(self.st.address, &[reg], buf)).map_err(Error::Bus)
             }
@@ -611,6 +626,7 @@ macro_rules! define_drivers {
             gyro: GyroState,
             accel: AccelState,
             mag: MagState,
+            scales: Scales,
         }
 
         impl<I2C> MinImu9<I2C> {
@@ -629,6 +645,13 @@ macro_rules! define_drivers {
                     gyro: GyroState::new(crate::gyro::address::L3GD20_SA0_HIGH),
                     accel: AccelState::new(AccelChip::Lsm303dlhc, crate::accel::address::SA0_HIGH),
                     mag: MagState::new(MagChip::Lsm303dlhc),
+                    // The power-on scales (±250 dps, ±2 g at 10 bits, ±1.3 gauss); refreshed by `init`.
+                    scales: Scales {
+                        gyro: crate::gyro::GyroFullScale::Dps250,
+                        accel_mg_per_digit: 1.0,
+                        accel_bits: 10,
+                        mag_lsb_per_gauss: (1100, 980),
+                    },
                 }
             }
 
@@ -650,10 +673,6 @@ macro_rules! define_drivers {
             /// The settings `init` applies.
             pub const fn settings(&self) -> Settings {
                 self.settings
-            }
-
-            fn parts(&mut self) -> (L3g<&mut I2C>, &mut AccelState, &mut MagState) {
-                (L3g { i2c: &mut self.i2c, st: self.gyro }, &mut self.accel, &mut self.mag)
             }
         }
 
@@ -712,6 +731,7 @@ macro_rules! define_drivers {
                     self.accel = AccelState::new(info.accel, info.accel_address);
                     self.mag = MagState::new(info.mag);
                     self.info = Some(info);
+                    self.scales = crate::driver::scales(&self.gyro, &self.accel, &self.mag);
                 }
             }
 
@@ -735,6 +755,13 @@ macro_rules! define_drivers {
             }
 
             $($asy)? fn configure<D: $DelayTrait>(&mut self, delay: &mut D) -> Result<(), Error<I2C::Error>> {
+                let r = io!(self.configure_chips(delay));
+                // Whatever went through: the scales follow the cached registers.
+                self.scales = crate::driver::scales(&self.gyro, &self.accel, &self.mag);
+                r
+            }
+
+            $($asy)? fn configure_chips<D: $DelayTrait>(&mut self, delay: &mut D) -> Result<(), Error<I2C::Error>> {
                 let s = self.settings;
                 // Validate everything before touching the bus.
                 s.accel.registers(self.accel.chip).ok_or(Error::InvalidInput)?;
@@ -773,26 +800,31 @@ macro_rules! define_drivers {
                 if self.info.is_none() {
                     return Err(Error::NotDetected(Sensor::Gyro));
                 }
-                let (mut g, accel, mag) = self.parts();
-                let gyro = io!(g.angular_rate())?;
-                let mut a = Lsm303Accel { i2c: g.i2c, st: *accel };
-                let acc = io!(a.acceleration())?;
-                let mut m = Lsm303Mag { i2c: a.i2c, st: *mag };
-                let field = io!(m.magnetic_field())?;
-                Ok(RawSample { gyro: gyro.raw(), accel: acc.counts(), mag: field.raw() })
+                // Bytes only: the scales are applied by `read` from the cached `Scales`.
+                let mut b = [0u8; 6];
+                let address = self.gyro.address;
+                io!(self.i2c.write_read(address, &[gyro_reg::OUT_X_L | gyro_reg::AUTO_INCREMENT], &mut b))
+                    .map_err(Error::Bus)?;
+                let gyro = [i16::from_le_bytes([b[0], b[1]]), i16::from_le_bytes([b[2], b[3]]), i16::from_le_bytes([b[4], b[5]])];
+                let address = self.accel.address;
+                io!(self.i2c.write_read(address, &[accel_reg::OUT_X_L_A | accel_reg::AUTO_INCREMENT], &mut b))
+                    .map_err(Error::Bus)?;
+                let accel = [
+                    i16::from_le_bytes([b[0], b[1]]) >> 4,
+                    i16::from_le_bytes([b[2], b[3]]) >> 4,
+                    i16::from_le_bytes([b[4], b[5]]) >> 4,
+                ];
+                let address = self.mag.address;
+                io!(self.i2c.write_read(address, &[mag_reg::OUT_X_H_M], &mut b)).map_err(Error::Bus)?;
+                let mag = MagneticField::from_bytes(b, self.mag.chip, (1, 1)).raw();
+                Ok(RawSample { gyro, accel, mag })
             }
 
             /// Reads one sample in SI units, body frame (FRD) of the mounting: rad/s, m/s² (specific force),
             /// µT. Saturated / overflowed axes are flagged in [`ImuSample::saturation`].
             pub $($asy)? fn read(&mut self) -> Result<ImuSample, Error<I2C::Error>> {
                 let raw = io!(self.read_raw())?;
-                let scales = Scales {
-                    gyro: self.gyro.config().full_scale,
-                    accel_mg_per_digit: self.accel.mg_per_digit(),
-                    accel_bits: self.accel.resolution_bits(),
-                    mag_lsb_per_gauss: self.mag.lsb_per_gauss(),
-                };
-                Ok(ImuSample::from_raw(raw, scales, self.mounting))
+                Ok(ImuSample::from_raw(raw, self.scales, self.mounting))
             }
 
             /// The board version found, if detected.

@@ -98,6 +98,17 @@ impl GyroOdr {
         }
     }
 
+    /// The rate in mHz on `chip` (integer, for timing without float math).
+    pub const fn millihertz(self, chip: GyroChip) -> u32 {
+        let st = matches!(chip, GyroChip::L3gd20 | GyroChip::L3gd20h);
+        let base = 100_000 << (self as u32);
+        if st {
+            base / 100 * 95
+        } else {
+            base
+        }
+    }
+
     const fn bits(self) -> u8 {
         self as u8
     }
@@ -435,6 +446,12 @@ mod tests {
         }
         assert_eq!(GyroChip::from_who_am_i(0xD5), None);
         assert_eq!(GyroOdr::Hz100.hz(GyroChip::L3gd20), 95.0);
+        for b in 0..4 {
+            let odr = GyroOdr::from_bits(b);
+            for chip in [GyroChip::L3gd20, GyroChip::L3gd20h, GyroChip::L3g4200d] {
+                assert_eq!((odr.hz(chip) * 1000.0) as u32, odr.millihertz(chip));
+            }
+        }
         assert_eq!(GyroOdr::Hz800.hz(GyroChip::L3g4200d), 800.0);
         assert_eq!(GyroBandwidth::Bw3.cutoff_hz(GyroOdr::Hz800, GyroChip::L3g4200d), 110.0);
         assert_eq!(GyroBandwidth::Bw3.cutoff_hz(GyroOdr::Hz200, GyroChip::L3gd20), 70.0);

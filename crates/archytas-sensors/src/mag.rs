@@ -68,6 +68,20 @@ pub enum MagOdr {
 }
 
 impl MagOdr {
+    /// The rate in mHz (integer, for timing without float math).
+    pub const fn millihertz(self) -> u32 {
+        match self {
+            MagOdr::Hz0_75 => 750,
+            MagOdr::Hz1_5 => 1_500,
+            MagOdr::Hz3 => 3_000,
+            MagOdr::Hz7_5 => 7_500,
+            MagOdr::Hz15 => 15_000,
+            MagOdr::Hz30 => 30_000,
+            MagOdr::Hz75 => 75_000,
+            MagOdr::Hz220 => 220_000,
+        }
+    }
+
     /// The rate in Hz.
     pub const fn hz(self) -> f32 {
         match self {
@@ -394,6 +408,14 @@ mod tests {
             .enumerate()
         {
             assert_eq!(g.lsb_per_gauss(MagChip::Lsm303dlhc), (xy[i], z[i]));
+        }
+    }
+
+    #[test]
+    fn rates_in_hz_and_millihertz_agree() {
+        for bits in 0..8 {
+            let odr = MagOdr::from_bits(bits);
+            assert_eq!((odr.hz() * 1000.0) as u32, odr.millihertz(), "{odr:?}");
         }
     }
 
