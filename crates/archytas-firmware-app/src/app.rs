@@ -3,16 +3,19 @@
 //!
 //! Serial protocol (115 200 baud, lines end with `\r\n`):
 //! - `!ANG:roll,pitch,yaw` in degrees with two decimals; then `,AN:` nine raw values (gyro, accel,
-//!   magnetometer counts, body axes) and `,DT:` (the loop's measured period, µs) when the AN mode is on, `,DCM:` nine matrix entries when the
-//!   DCM mode is on, and `,ST:n` when something went wrong in this loop ([`status`] bits).
+//!   magnetometer counts, body axes) and `,DT:` (the loop's measured period, µs, saturating at 65535) when the AN mode
+//!   is on, `,DCM:` nine matrix entries when the DCM mode is on, and `,ST:n` when something went
+//!   wrong in this loop ([`status`] bits).
 //! - Commands, one byte each: `a` toggles AN, `d` toggles DCM, `c` starts the magnetometer
 //!   calibration and a second `c` ends it (profile stored in EEPROM), `x` aborts it.
-//! - Messages: `!BOOT`, `!MAG:` (profile loaded / default / corrupt), `!CAL:` (start-up
-//!   calibration), `!ERR:` (sensor absent, board moved during calibration), `!MAGCAL:`.
+//! - Messages: `!BOOT`, `!MAG:` (profile loaded / none / corrupt), `!CAL:` (start-up
+//!   calibration), `!ERR:` (sensor absent, board moved or not level during calibration),
+//!   `!MAGCAL:`.
 
-use crate::fmt::{write_f32_2, write_i32, Sink};
+use crate::fmt::{write_f32_2, write_i16, write_u16, Sink};
 use crate::imu;
 use crate::profile::{MagProfile, ProfileError, Storage};
+use crate::pstr;
 use archytas_math::{Estimator, Vector3};
 use embedded_hal::i2c::I2c;
 
@@ -42,15 +45,15 @@ impl Probe for () {
 pub mod marks {
     /// A 50 Hz loop starts.
     pub const LOOP_START: u8 = 1;
-    /// Gyro and accelerometer (and magnetometer) read.
+    /// Gyro and accelerometer read.
     pub const READ_DONE: u8 = 2;
     /// Filter step starts.
     pub const FILTER_START: u8 = 3;
     /// Filter step (update + Euler angles) done.
     pub const FILTER_END: u8 = 4;
-    /// Compass heading starts.
+    /// Magnetometer read starts (every fifth loop).
     pub const COMPASS_START: u8 = 5;
-    /// Compass heading done.
+    /// Magnetometer read and calibration done.
     pub const COMPASS_END: u8 = 6;
     /// Output queued: the loop's busy time ends.
     pub const LOOP_END: u8 = 7;
@@ -66,36 +69,8 @@ pub mod status {
     pub const MAG_FAIL: u8 = 4;
     /// The filter rejected part of the sample (its `UpdateFlags::any_rejected`).
     pub const REJECTED: u8 = 8;
-    /// The serial output overflowed or the loop overran (dt > 2 periods).
+    /// The loop overran (dt > 2 periods).
     pub const OVERRUN: u8 = 16;
-}
-
-/// Build-time settings.
-#[derive(Clone, Copy, Debug)]
-pub struct Config {
-    /// Sign per channel (gyro xyz, accel xyz, mag xyz) mapping chip axes to body FRD axes, with
-    /// the accelerometer giving specific force. The seed's `SENSOR_SIGN` {1,1,1,−1,−1,−1,1,1,1}
-    /// negates the accelerometer to get gravity; ours keeps specific force, so it is all ones.
-    pub sign: [i8; 9],
-    /// Largest allowed spread (max − min, counts) of any gyro axis during start-up.
-    pub still_gyro_span: i16,
-    /// Largest allowed spread of any accelerometer axis during start-up, counts.
-    pub still_accel_span: i16,
-    /// Largest allowed |x|, |y| accelerometer mean during start-up (level check), counts.
-    pub level_tolerance: i16,
-    /// Smallest per-axis span accepted from a magnetometer calibration, counts.
-    pub mag_min_span: i16,
-}
-
-impl Config {
-    /// The MinIMU-9 mounted as in the seed (chips on the underside, x forward).
-    pub const SEED: Config = Config {
-        sign: [1, 1, 1, 1, 1, 1, 1, 1, 1],
-        still_gyro_span: 40,
-        still_accel_span: 20,
-        level_tolerance: 25,
-        mag_min_span: 100,
-    };
 }
 
 /// Loop period, µs (50 Hz, seed §5).
@@ -110,9 +85,19 @@ pub const ACC_COUNTS_PER_G: i16 = 250;
 pub const GYRO_RAD_PER_COUNT: f32 = 0.07 * core::f32::consts::PI / 180.0;
 /// Accelerometer scale, m/s² per count.
 pub const ACC_MS2_PER_COUNT: f32 = 0.004 * 9.806_65;
+/// Largest allowed spread (max − min) of a gyro axis during start-up, counts (≈ 2.8 °/s).
+pub const STILL_GYRO_SPAN: i16 = 40;
+/// Largest allowed spread of an accelerometer axis during start-up, counts (0.08 g).
+pub const STILL_ACCEL_SPAN: i16 = 20;
+/// Largest allowed x / y accelerometer mean during start-up, counts (≈ 6°), and twice that for
+/// the deviation of z from −1 g.
+pub const LEVEL_TOLERANCE: i16 = 25;
+/// Smallest per-axis span accepted from a magnetometer calibration, counts.
+pub const MAG_MIN_SPAN: i16 = 100;
 
 const MODE_AN: u8 = 1;
 const MODE_DCM: u8 = 2;
+const RAD_TO_DEG: f32 = 180.0 / core::f32::consts::PI;
 
 /// The board's peripherals as the application sees them.
 pub struct Board<I, C, S, E, P> {
@@ -130,33 +115,35 @@ pub struct Board<I, C, S, E, P> {
 
 /// The application state (start-up offsets, magnetometer profile, modes, the filter).
 pub struct App<F> {
-    /// The attitude filter (an `archytas-dcm` preset in the firmware).
-    pub filter: F,
-    cfg: Config,
-    offset: [i16; 6],
-    profile: MagProfile,
-    calibrating: Option<MagProfile>,
     raw: [i16; 9],
+    offset: [i16; 6],
     last_us: u32,
     dt_us: u32,
+    ang: [f32; 3],
     counter: u8,
     modes: u8,
+    calibrating: bool,
+    profile: MagProfile,
+    cal: MagProfile,
+    /// The attitude filter.
+    pub filter: F,
 }
 
 impl<F: Estimator<f32>> App<F> {
     /// A new application around `filter`.
-    pub fn new(filter: F, cfg: Config) -> Self {
+    pub fn new(filter: F) -> Self {
         App {
-            filter,
-            cfg,
-            offset: [0; 6],
-            profile: MagProfile::SEED,
-            calibrating: None,
             raw: [0; 9],
+            offset: [0; 6],
             last_us: 0,
             dt_us: 0,
+            ang: [0.0; 3],
             counter: 0,
             modes: 0,
+            calibrating: false,
+            profile: MagProfile::SEED,
+            cal: MagProfile::SEED,
+            filter,
         }
     }
 
@@ -170,51 +157,53 @@ impl<F: Estimator<f32>> App<F> {
         self.profile
     }
 
+    /// The last raw readings (gyro, accel, magnetometer counts).
+    pub fn raw(&self) -> [i16; 9] {
+        self.raw
+    }
+
     /// Boots: sensor set-up (retried every second until it answers), profile from storage,
-    /// then the level-and-still start-up calibration (repeated until the board keeps still).
+    /// the level-and-still start-up calibration (repeated until the board keeps still), then
+    /// the commands received meanwhile.
     #[inline(never)]
     pub fn boot<I: I2c, C: Clock, S: Serial, E: Storage, P: Probe>(&mut self, b: &mut Board<I, C, S, E, P>) {
-        b.serial.write_bytes(b"!BOOT:archytas\r\n");
-        while let Err(chip) = imu::init(&mut b.i2c) {
-            b.serial.write_bytes(match chip {
-                imu::Chip::Gyro => b"!ERR:gyro not found\r\n",
-                imu::Chip::Accel => b"!ERR:accel not found\r\n",
-                imu::Chip::Mag => b"!ERR:mag not found\r\n",
-            });
+        b.serial.write_pstr(pstr!(b"!BOOT:archytas\r\n"));
+        while let Err(addr) = imu::init(&mut b.i2c) {
+            b.serial.write_pstr(pstr!(b"!ERR:no answer from I2C address "));
+            write_u16(&mut b.serial, addr as u16);
+            b.serial.write_pstr(pstr!(b"\r\n"));
             wait_us(&mut b.clock, 1_000_000);
         }
         match MagProfile::load(&mut b.storage) {
-            Ok(p) if p.is_plausible(self.cfg.mag_min_span) => {
+            Ok(p) if p.is_plausible(MAG_MIN_SPAN) => {
                 self.profile = p;
-                b.serial.write_bytes(b"!MAG:profile loaded\r\n");
+                b.serial.write_pstr(pstr!(b"!MAG:profile loaded\r\n"));
             }
-            Ok(_) | Err(ProfileError::Corrupt) => b.serial.write_bytes(b"!MAG:corrupt profile ignored\r\n"),
-            Err(ProfileError::Empty) => b.serial.write_bytes(b"!MAG:no profile, seed defaults\r\n"),
+            Err(ProfileError::Empty) => b.serial.write_pstr(pstr!(b"!MAG:no profile, seed defaults\r\n")),
+            _ => b.serial.write_pstr(pstr!(b"!MAG:corrupt profile ignored\r\n")),
         }
         while !self.startup_calibration(b) {}
         self.filter.reset();
-        while let Some(c) = b.serial.read_byte() {
-            self.command(c, b);
-        }
+        self.commands(b);
         self.last_us = b.clock.now_us();
     }
 
-    /// One attempt at the seed's start-up calibration: 32 readings 20 ms apart, averaged into
-    /// the offsets, gravity removed from the z accelerometer (seed §5). Refuses (and says why on
-    /// the serial port) when a read fails, the board moves, or it is not level.
+    /// One attempt at the seed's start-up calibration: 32 readings 20 ms apart averaged into
+    /// the offsets, 1 g removed from the z accelerometer (seed §5). Refuses, saying why on the
+    /// serial port, when a read fails, the board moves, or it is not level.
     #[inline(never)]
     fn startup_calibration<I: I2c, C: Clock, S: Serial, E: Storage, P: Probe>(
         &mut self,
         b: &mut Board<I, C, S, E, P>,
     ) -> bool {
-        b.serial.write_bytes(b"!CAL:keep level and still\r\n");
+        b.serial.write_pstr(pstr!(b"!CAL:keep level and still\r\n"));
         let mut sum = [0i32; 6];
         let mut lo = [i16::MAX; 6];
         let mut hi = [i16::MIN; 6];
         for _ in 0..STARTUP_SAMPLES {
             wait_us(&mut b.clock, PERIOD_US);
-            if !self.read_gyro_accel(&mut b.i2c) {
-                b.serial.write_bytes(b"!ERR:read failed during calibration\r\n");
+            if self.read_gyro_accel(&mut b.i2c) != 0 {
+                b.serial.write_pstr(pstr!(b"!ERR:read failed during calibration\r\n"));
                 return false;
             }
             for i in 0..6 {
@@ -224,44 +213,42 @@ impl<F: Estimator<f32>> App<F> {
                 hi[i] = hi[i].max(v);
             }
         }
-        let moved = (0..6).any(|i| {
-            let span = hi[i] as i32 - lo[i] as i32;
-            span > if i < 3 {
-                self.cfg.still_gyro_span
-            } else {
-                self.cfg.still_accel_span
-            } as i32
-        });
-        let mean = sum.map(|s| (s / STARTUP_SAMPLES) as i16);
-        let tol = self.cfg.level_tolerance;
-        let level = mean[3].abs() <= tol && mean[4].abs() <= tol && (mean[5] + ACC_COUNTS_PER_G).abs() <= 2 * tol;
-        if moved || !level {
-            b.serial.write_bytes(if moved {
-                b"!ERR:board moved during calibration, retrying\r\n"
-            } else {
-                b"!ERR:board not level, retrying\r\n"
-            });
+        let mut moved = false;
+        for i in 0..6 {
+            let limit = if i < 3 { STILL_GYRO_SPAN } else { STILL_ACCEL_SPAN };
+            moved |= hi[i] as i32 - lo[i] as i32 > limit as i32;
+            self.offset[i] = (sum[i] / STARTUP_SAMPLES) as i16;
+        }
+        // Level and still, the specific force is (0, 0, −1 g): keep that out of the offset.
+        self.offset[5] += ACC_COUNTS_PER_G;
+        let o = &self.offset;
+        let level = o[3].abs() <= LEVEL_TOLERANCE && o[4].abs() <= LEVEL_TOLERANCE && o[5].abs() <= 2 * LEVEL_TOLERANCE;
+        if moved {
+            b.serial
+                .write_pstr(pstr!(b"!ERR:board moved during calibration, retrying\r\n"));
             return false;
         }
-        self.offset = mean;
-        // Level and still, specific force reads (0, 0, −1 g): keep that part out of the offset.
-        self.offset[5] = mean[5] + ACC_COUNTS_PER_G;
-        b.serial.write_bytes(b"!CAL:ok");
-        write_list(&mut b.serial, b",OFS:", &self.offset);
-        b.serial.write_bytes(b"\r\n");
+        if !level {
+            b.serial.write_pstr(pstr!(b"!ERR:board not level, retrying\r\n"));
+            return false;
+        }
+        b.serial.write_pstr(pstr!(b"!CAL:ok,OFS:"));
+        write_list(&mut b.serial, &self.offset);
+        b.serial.write_pstr(pstr!(b"\r\n"));
         true
     }
 
+    /// Reads gyro and accelerometer into `raw`; returns the failure bits.
     #[inline(never)]
-    fn read_gyro_accel<I: I2c>(&mut self, i2c: &mut I) -> bool {
-        let (Ok(g), Ok(a)) = (imu::read_gyro(i2c), imu::read_accel(i2c)) else {
-            return false;
-        };
-        for i in 0..3 {
-            self.raw[i] = apply_sign(g[i], self.cfg.sign[i]);
-            self.raw[3 + i] = apply_sign(a[i], self.cfg.sign[3 + i]);
+    fn read_gyro_accel<I: I2c>(&mut self, i2c: &mut I) -> u8 {
+        let mut st = 0;
+        if !imu::read(i2c, imu::GYRO_ADDR, &mut self.raw[0..3]) {
+            st |= status::GYRO_FAIL;
         }
-        true
+        if !imu::read(i2c, imu::ACC_ADDR, &mut self.raw[3..6]) {
+            st |= status::ACCEL_FAIL;
+        }
+        st
     }
 
     /// Runs the loop when its 20 ms are due (call it continuously). Returns whether a loop ran.
@@ -276,172 +263,140 @@ impl<F: Estimator<f32>> App<F> {
         self.last_us = now;
         self.dt_us = elapsed;
         let mut st = if elapsed > 2 * PERIOD_US { status::OVERRUN } else { 0 };
-        let dt = elapsed as f32 * 1e-6;
         self.counter += 1;
         let mut mag = None;
         if self.counter >= MAG_EVERY {
             self.counter = 0;
             b.probe.mark(marks::COMPASS_START);
-            match imu::read_mag(&mut b.i2c) {
-                Ok(m) => {
-                    for (i, v) in m.iter().enumerate() {
-                        self.raw[6 + i] = apply_sign(*v, self.cfg.sign[6 + i]);
-                    }
-                    self.update_mag_calibration(&mut b.serial);
-                    mag = Some(self.calibrated_mag());
-                }
-                Err(_) => st |= status::MAG_FAIL,
+            if imu::read(&mut b.i2c, imu::MAG_ADDR, &mut self.raw[6..9]) {
+                self.track_calibration();
+                mag = Some(mag_normalized(&self.mag_raw(), &self.profile));
+            } else {
+                st |= status::MAG_FAIL;
             }
             b.probe.mark(marks::COMPASS_END);
         }
-        let g = imu::read_gyro(&mut b.i2c);
-        let a = imu::read_accel(&mut b.i2c);
+        st |= self.read_gyro_accel(&mut b.i2c);
         b.probe.mark(marks::READ_DONE);
-        match (g, a) {
-            (Ok(g), Ok(a)) => {
-                for i in 0..3 {
-                    self.raw[i] = apply_sign(g[i], self.cfg.sign[i]);
-                    self.raw[3 + i] = apply_sign(a[i], self.cfg.sign[3 + i]);
-                }
-                let gyro = self.scaled(0, GYRO_RAD_PER_COUNT);
-                let accel = self.scaled(3, ACC_MS2_PER_COUNT);
-                b.probe.mark(marks::FILTER_START);
-                let flags = self.filter.update(gyro, accel, mag, dt);
-                let e = self.filter.euler();
-                b.probe.mark(marks::FILTER_END);
-                if flags.any_rejected() {
-                    st |= status::REJECTED;
-                }
-                self.print(&mut b.serial, [e.roll, e.pitch, e.yaw], st);
+        if st & (status::GYRO_FAIL | status::ACCEL_FAIL) == 0 {
+            let gyro = self.scaled(0, GYRO_RAD_PER_COUNT);
+            let accel = self.scaled(3, ACC_MS2_PER_COUNT);
+            let dt = elapsed as f32 * 1e-6;
+            b.probe.mark(marks::FILTER_START);
+            let flags = self.filter.update(gyro, accel, mag, dt);
+            let e = self.filter.euler();
+            b.probe.mark(marks::FILTER_END);
+            if flags.any_rejected() {
+                st |= status::REJECTED;
             }
-            (g, _) => {
-                st |= if g.is_err() {
-                    status::GYRO_FAIL
-                } else {
-                    status::ACCEL_FAIL
-                };
-                let e = self.filter.euler();
-                self.print(&mut b.serial, [e.roll, e.pitch, e.yaw], st);
-            }
+            self.ang = [e.roll, e.pitch, e.yaw];
         }
+        self.print(&mut b.serial, st);
         b.probe.mark(marks::LOOP_END);
-        while let Some(c) = b.serial.read_byte() {
-            self.command(c, b);
-        }
+        self.commands(b);
         true
     }
 
-    fn scaled(&self, base: usize, k: f32) -> Vector3<f32> {
-        let r = &self.raw[base..base + 3];
-        let o = &self.offset[base..base + 3];
-        Vector3::new(
-            counts_to_si(r[0], o[0], k),
-            counts_to_si(r[1], o[1], k),
-            counts_to_si(r[2], o[2], k),
-        )
-    }
-
-    fn calibrated_mag(&self) -> Vector3<f32> {
-        mag_normalized(&[self.raw[6], self.raw[7], self.raw[8]], &self.profile)
+    fn mag_raw(&self) -> [i16; 3] {
+        [self.raw[6], self.raw[7], self.raw[8]]
     }
 
     #[inline(never)]
-    fn update_mag_calibration<S: Serial>(&mut self, _s: &mut S) {
-        if let Some(c) = &mut self.calibrating {
+    fn scaled(&self, base: usize, k: f32) -> Vector3<f32> {
+        let c = |i: usize| counts_to_si(self.raw[base + i], self.offset[base + i], k);
+        Vector3::new(c(0), c(1), c(2))
+    }
+
+    fn track_calibration(&mut self) {
+        if self.calibrating {
             for i in 0..3 {
-                c.min[i] = c.min[i].min(self.raw[6 + i]);
-                c.max[i] = c.max[i].max(self.raw[6 + i]);
+                let v = self.raw[6 + i];
+                self.cal.min[i] = self.cal.min[i].min(v);
+                self.cal.max[i] = self.cal.max[i].max(v);
             }
         }
     }
 
     #[inline(never)]
-    fn command<I: I2c, C: Clock, S: Serial, E: Storage, P: Probe>(&mut self, c: u8, b: &mut Board<I, C, S, E, P>) {
-        match c {
-            b'a' => self.modes ^= MODE_AN,
-            b'd' => self.modes ^= MODE_DCM,
-            b'x' => {
-                if self.calibrating.take().is_some() {
-                    b.serial.write_bytes(b"!MAGCAL:aborted\r\n");
+    fn commands<I: I2c, C: Clock, S: Serial, E: Storage, P: Probe>(&mut self, b: &mut Board<I, C, S, E, P>) {
+        while let Some(c) = b.serial.read_byte() {
+            match c {
+                b'a' => self.modes ^= MODE_AN,
+                b'd' => self.modes ^= MODE_DCM,
+                b'x' if self.calibrating => {
+                    self.calibrating = false;
+                    b.serial.write_pstr(pstr!(b"!MAGCAL:aborted\r\n"));
                 }
-            }
-            b'c' => match self.calibrating.take() {
-                None => {
-                    self.calibrating = Some(MagProfile {
+                b'c' if !self.calibrating => {
+                    self.calibrating = true;
+                    self.cal = MagProfile {
                         min: [i16::MAX; 3],
                         max: [i16::MIN; 3],
-                    });
-                    b.serial
-                        .write_bytes(b"!MAGCAL:start, turn the board in all directions, then send c\r\n");
+                    };
+                    b.serial.write_pstr(pstr!(
+                        b"!MAGCAL:start, turn the board in all directions, then send c\r\n"
+                    ));
                 }
-                Some(p) => {
-                    if p.is_plausible(self.cfg.mag_min_span) {
+                b'c' => {
+                    self.calibrating = false;
+                    let p = self.cal;
+                    if p.is_plausible(MAG_MIN_SPAN) {
                         p.store(&mut b.storage);
                         self.profile = p;
-                        b.serial.write_bytes(b"!MAGCAL:saved");
-                        write_list(&mut b.serial, b",MIN:", &p.min);
-                        write_list(&mut b.serial, b",MAX:", &p.max);
-                        b.serial.write_bytes(b"\r\n");
+                        b.serial.write_pstr(pstr!(b"!MAGCAL:saved,MIN:"));
+                        write_list(&mut b.serial, &p.min);
+                        b.serial.write_pstr(pstr!(b",MAX:"));
+                        write_list(&mut b.serial, &p.max);
+                        b.serial.write_pstr(pstr!(b"\r\n"));
                     } else {
-                        b.serial.write_bytes(b"!MAGCAL:rejected, too little rotation\r\n");
+                        b.serial.write_pstr(pstr!(b"!MAGCAL:rejected, too little rotation\r\n"));
                     }
                 }
-            },
-            _ => {}
+                _ => {}
+            }
         }
     }
 
     #[inline(never)]
-    fn print<S: Sink>(&self, s: &mut S, e: [f32; 3], st: u8) {
-        s.write_bytes(b"!ANG:");
-        write_deg_list(s, &e);
+    fn print<S: Sink>(&self, s: &mut S, st: u8) {
+        s.write_pstr(pstr!(b"!ANG:"));
+        for (i, a) in self.ang.iter().enumerate() {
+            if i > 0 {
+                s.write_byte(b',');
+            }
+            write_f32_2(s, *a * RAD_TO_DEG);
+        }
         if self.modes & MODE_AN != 0 {
-            write_list(s, b",AN:", &self.raw);
-            s.write_bytes(b",DT:");
-            write_i32(s, self.dt_us as i32);
+            s.write_pstr(pstr!(b",AN:"));
+            write_list(s, &self.raw);
+            s.write_pstr(pstr!(b",DT:"));
+            write_u16(s, self.dt_us.min(0xFFFF) as u16);
         }
         if self.modes & MODE_DCM != 0 {
+            s.write_pstr(pstr!(b",DCM:"));
             let m = self.filter.dcm().m;
-            s.write_bytes(b",DCM:");
             for (i, v) in m.iter().flatten().enumerate() {
                 if i > 0 {
-                    s.write_bytes(b",");
+                    s.write_byte(b',');
                 }
                 write_f32_2(s, *v);
             }
         }
         if st != 0 {
-            s.write_bytes(b",ST:");
-            write_i32(s, st as i32);
+            s.write_pstr(pstr!(b",ST:"));
+            write_u16(s, st as u16);
         }
-        s.write_bytes(b"\r\n");
+        s.write_pstr(pstr!(b"\r\n"));
     }
 }
 
-fn apply_sign(v: i16, s: i8) -> i16 {
-    if s < 0 {
-        v.saturating_neg()
-    } else {
-        v
-    }
-}
-
-fn write_list<S: Sink + ?Sized>(s: &mut S, tag: &[u8], v: &[i16]) {
-    s.write_bytes(tag);
+#[inline(never)]
+fn write_list<S: Sink + ?Sized>(s: &mut S, v: &[i16]) {
     for (i, x) in v.iter().enumerate() {
         if i > 0 {
-            s.write_bytes(b",");
+            s.write_byte(b',');
         }
-        write_i32(s, *x as i32);
-    }
-}
-
-fn write_deg_list<S: Sink + ?Sized>(s: &mut S, v: &[f32; 3]) {
-    for (i, x) in v.iter().enumerate() {
-        if i > 0 {
-            s.write_bytes(b",");
-        }
-        write_f32_2(s, x.to_degrees());
+        write_i16(s, *x);
     }
 }
 
@@ -459,6 +414,7 @@ pub fn mag_normalized(raw: &[i16; 3], p: &MagProfile) -> Vector3<f32> {
 }
 
 /// Busy-waits `us` microseconds on `clock`.
+#[inline(never)]
 pub fn wait_us<C: Clock>(clock: &mut C, us: u32) {
     let t0 = clock.now_us();
     while clock.now_us().wrapping_sub(t0) < us {}

@@ -5,33 +5,72 @@
 //! as C's `printf("%.2f")` and Rust's `{:.2}` do), computed in integer arithmetic from the bits,
 //! so that no float operation can add error.
 
+use crate::pgm::PStr;
+
 /// A byte sink (the serial port, or a buffer in tests).
 pub trait Sink {
-    /// Queues `bytes` for output (may block until there is room).
-    fn write_bytes(&mut self, bytes: &[u8]);
-}
-
-/// Writes a `u32` in decimal.
-pub fn write_u32<S: Sink + ?Sized>(s: &mut S, mut v: u32) {
-    let mut buf = [0u8; 10];
-    let mut i = buf.len();
-    loop {
-        i -= 1;
-        buf[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
+    /// Queues one byte for output (may block until there is room).
+    fn write_byte(&mut self, b: u8);
+    /// Queues `bytes`.
+    fn write_bytes(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_byte(b);
         }
     }
-    s.write_bytes(&buf[i..]);
+    /// Queues a string kept in program memory.
+    fn write_pstr(&mut self, p: PStr) {
+        p.for_each(|b| self.write_byte(b));
+    }
 }
 
-/// Writes an `i32` in decimal.
-pub fn write_i32<S: Sink + ?Sized>(s: &mut S, v: i32) {
-    if v < 0 {
-        s.write_bytes(b"-");
+/// The decimal digit of `v` at power `p` (v < 10·p), removed from `v` (by subtraction: the AVR
+/// has no divider).
+#[inline(always)]
+fn digit(v: &mut u16, p: u16) -> u8 {
+    let mut d = b'0';
+    while *v >= p {
+        *v -= p;
+        d += 1;
     }
-    write_u32(s, v.unsigned_abs());
+    d
+}
+
+/// Writes `v` with at least `min_digits` digits (1..=5), and a `.` before the last two digits
+/// when `point` is set.
+#[inline(never)]
+fn put_u16<S: Sink + ?Sized>(s: &mut S, mut v: u16, min_digits: u8, point: bool) {
+    let d = [
+        digit(&mut v, 10_000),
+        digit(&mut v, 1_000),
+        digit(&mut v, 100),
+        digit(&mut v, 10),
+        b'0' + v as u8,
+    ];
+    let mut i = 0;
+    while i < 5 - min_digits as usize && d[i] == b'0' {
+        i += 1;
+    }
+    while i < 5 {
+        if point && i == 3 {
+            s.write_byte(b'.');
+        }
+        s.write_byte(d[i]);
+        i += 1;
+    }
+}
+
+/// Writes a `u16` in decimal.
+pub fn write_u16<S: Sink + ?Sized>(s: &mut S, v: u16) {
+    put_u16(s, v, 1, false);
+}
+
+/// Writes an `i16` in decimal.
+#[inline(never)]
+pub fn write_i16<S: Sink + ?Sized>(s: &mut S, v: i16) {
+    if v < 0 {
+        s.write_byte(b'-');
+    }
+    put_u16(s, v.unsigned_abs(), 1, false);
 }
 
 /// `|x|·100` correctly rounded to an integer (ties to even), or `None` when it does not fit a
@@ -76,30 +115,26 @@ pub fn hundredths(x: f32) -> Option<u32> {
     }
 }
 
-/// Writes `x` with exactly two decimals (`-12.35`, `0.00`); `nan`, `inf`, `-inf` and `ovf`
-/// (|x| ≥ 42 949 672.95) for values that have no such form. A value that rounds to zero is
-/// printed without a sign.
+/// Largest magnitude [`write_f32_2`] prints (655.35: hundredths fit 16 bits; angles in degrees
+/// and DCM entries always do).
+pub const F32_2_MAX: f32 = 655.35;
+
+/// Writes `x` with exactly two decimals (`-12.35`, `0.00`), correctly rounded (ties to even);
+/// `nan`, and `ovf` / `-ovf` for |x| that rounds above [`F32_2_MAX`] (including ±∞). A value
+/// that rounds to zero is printed without a sign.
+#[inline(never)]
 pub fn write_f32_2<S: Sink + ?Sized>(s: &mut S, x: f32) {
     if x.is_nan() {
         s.write_bytes(b"nan");
         return;
     }
-    let neg = x.is_sign_negative();
-    match hundredths(x) {
-        None => {
-            if neg {
-                s.write_bytes(b"-");
-            }
-            s.write_bytes(if x.is_infinite() { b"inf" } else { b"ovf" });
-        }
-        Some(h) => {
-            if neg && h != 0 {
-                s.write_bytes(b"-");
-            }
-            write_u32(s, h / 100);
-            let r = (h % 100) as u8;
-            s.write_bytes(&[b'.', b'0' + r / 10, b'0' + r % 10]);
-        }
+    let h = hundredths(x);
+    if x.is_sign_negative() && h != Some(0) {
+        s.write_byte(b'-');
+    }
+    match h {
+        Some(h) if h <= 0xFFFF => put_u16(s, h as u16, 3, true),
+        _ => s.write_bytes(b"ovf"),
     }
 }
 
@@ -139,14 +174,12 @@ impl<const N: usize> LineBuf<N> {
 }
 
 impl<const N: usize> Sink for LineBuf<N> {
-    fn write_bytes(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            if self.len < N {
-                self.buf[self.len] = b;
-                self.len += 1;
-            } else {
-                self.dropped += 1;
-            }
+    fn write_byte(&mut self, b: u8) {
+        if self.len < N {
+            self.buf[self.len] = b;
+            self.len += 1;
+        } else {
+            self.dropped += 1;
         }
     }
 }
@@ -177,24 +210,60 @@ mod tests {
         assert_eq!(f2(-0.005), "0.00"); // −0.005 as f32 is −0.00499999988…
         assert_eq!(f2(-0.0051), "-0.01");
         assert_eq!(f2(12.345_678), "12.35");
+        assert_eq!(f2(655.35), "655.35");
+        assert_eq!(f2(655.354), "655.35");
+        assert_eq!(f2(655.356), "ovf");
+        assert_eq!(f2(-700.0), "-ovf");
         assert_eq!(f2(f32::NAN), "nan");
-        assert_eq!(f2(f32::INFINITY), "inf");
-        assert_eq!(f2(f32::NEG_INFINITY), "-inf");
+        assert_eq!(f2(f32::INFINITY), "ovf");
+        assert_eq!(f2(f32::NEG_INFINITY), "-ovf");
         assert_eq!(f2(1e10), "ovf");
-        assert_eq!(f2(42_949_672.0), "42949672.00");
         assert_eq!(f2(f32::MIN_POSITIVE / 8.0), "0.00");
-        assert_eq!(f2(16_777_216.0), "16777216.00");
+        // The 32-bit core of the formatter is exact beyond the printed range.
+        assert_eq!(hundredths(42_949_672.0), Some(4_294_967_200));
+        assert_eq!(hundredths(16_777_216.0), Some(1_677_721_600));
+        assert_eq!(hundredths(1e10), None);
+        assert_eq!(hundredths(f32::INFINITY), None);
     }
 
     #[test]
-    fn integers() {
-        let mut b = LineBuf::<64>::default();
-        write_i32(&mut b, i32::MIN);
-        b.write_bytes(b",");
-        write_u32(&mut b, u32::MAX);
-        b.write_bytes(b",");
-        write_i32(&mut b, 0);
-        assert_eq!(b.as_bytes(), b"-2147483648,4294967295,0");
+    fn integers_match_core_fmt() {
+        for v in i16::MIN..=i16::MAX {
+            let mut b = LineBuf::<8>::default();
+            write_i16(&mut b, v);
+            assert_eq!(b.as_bytes(), format!("{v}").as_bytes());
+        }
+        let mut b = LineBuf::<8>::default();
+        write_u16(&mut b, u16::MAX);
+        assert_eq!(b.as_bytes(), b"65535");
+    }
+
+    /// Agreement with Rust's exact `{:.2}` (correct rounding, ties to even) over many bit
+    /// patterns in the printed range, and with a dense sweep of angles.
+    #[test]
+    fn matches_core_fmt_sampled() {
+        let mut state = 0x1234_5678_u32;
+        let mut checked = 0;
+        for i in 0..600_000u32 {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            let x = if i % 2 == 0 {
+                f32::from_bits(state)
+            } else {
+                (i as f32 - 300_000.0) * 0.000_77
+            };
+            if !x.is_finite() || x.abs() > 655.3 {
+                continue;
+            }
+            checked += 1;
+            let mut want = format!("{x:.2}");
+            if want == "-0.00" {
+                want = String::from("0.00");
+            }
+            assert_eq!(f2(x), want, "x = {x:e} (bits {:#x})", x.to_bits());
+        }
+        assert!(checked > 300_000);
     }
 
     #[test]
@@ -203,30 +272,5 @@ mod tests {
         b.write_bytes(b"abcde");
         assert_eq!(b.as_bytes(), b"abc");
         assert_eq!(b.dropped(), 2);
-    }
-
-    /// Agreement with Rust's exact `{:.2}` (correct rounding, ties to even) over many bit patterns.
-    #[test]
-    fn matches_core_fmt_exhaustively_sampled() {
-        let mut state = 0x1234_5678_u32;
-        for i in 0..400_000u32 {
-            // xorshift over all bit patterns, plus a dense sweep of the angle range.
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            let x = if i % 2 == 0 {
-                f32::from_bits(state)
-            } else {
-                (i as f32 - 200_000.0) * 0.001_7
-            };
-            if !x.is_finite() || x.abs() >= 42_949_672.0 {
-                continue;
-            }
-            let mut want = format!("{x:.2}");
-            if want == "-0.00" {
-                want = String::from("0.00");
-            }
-            assert_eq!(f2(x), want, "x = {x:e} (bits {:#x})", x.to_bits());
-        }
     }
 }

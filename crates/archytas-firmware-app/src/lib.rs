@@ -7,14 +7,16 @@
 //! [`Storage`], [`Probe`]). The AVR crate only supplies register glue; the host tests run this
 //! code against the simulated devices of `archytas-sensors`.
 #![no_std]
+#![cfg_attr(target_arch = "avr", feature(asm_experimental_arch))]
 #![deny(missing_docs)]
 
 pub mod app;
 pub mod fmt;
 pub mod imu;
+pub mod pgm;
 pub mod profile;
 pub mod seed_dcm;
 
-pub use app::{App, Board, Clock, Config, Probe, Serial};
+pub use app::{App, Board, Clock, Probe, Serial};
 pub use fmt::Sink;
 pub use profile::{MagProfile, ProfileError, Storage};

@@ -46,14 +46,18 @@ impl MagProfile {
     #[inline(never)]
     pub fn to_bytes(&self) -> [u8; PROFILE_LEN] {
         let mut b = [0u8; PROFILE_LEN];
-        b[0..2].copy_from_slice(&MAGIC);
+        b[0] = MAGIC[0];
+        b[1] = MAGIC[1];
         b[2] = VERSION;
-        for i in 0..3 {
-            b[4 + 2 * i..6 + 2 * i].copy_from_slice(&self.min[i].to_le_bytes());
-            b[10 + 2 * i..12 + 2 * i].copy_from_slice(&self.max[i].to_le_bytes());
+        for i in 0..6 {
+            let v = if i < 3 { self.min[i] } else { self.max[i - 3] };
+            let [lo, hi] = v.to_le_bytes();
+            b[4 + 2 * i] = lo;
+            b[5 + 2 * i] = hi;
         }
-        let c = fletcher16(&b[..16]);
-        b[16..18].copy_from_slice(&c.to_le_bytes());
+        let [lo, hi] = fletcher16(&b[..16]).to_le_bytes();
+        b[16] = lo;
+        b[17] = hi;
         b
     }
 
@@ -64,14 +68,18 @@ impl MagProfile {
             return Err(ProfileError::Empty);
         }
         let c = u16::from_le_bytes([b[16], b[17]]);
-        if b[0..2] != MAGIC || b[2] != VERSION || c != fletcher16(&b[..16]) {
+        if b[0] != MAGIC[0] || b[1] != MAGIC[1] || b[2] != VERSION || c != fletcher16(&b[..16]) {
             return Err(ProfileError::Corrupt);
         }
-        let rd = |o: usize| i16::from_le_bytes([b[o], b[o + 1]]);
-        Ok(MagProfile {
-            min: [rd(4), rd(6), rd(8)],
-            max: [rd(10), rd(12), rd(14)],
-        })
+        let mut p = MagProfile {
+            min: [0; 3],
+            max: [0; 3],
+        };
+        for i in 0..3 {
+            p.min[i] = i16::from_le_bytes([b[4 + 2 * i], b[5 + 2 * i]]);
+            p.max[i] = i16::from_le_bytes([b[10 + 2 * i], b[11 + 2 * i]]);
+        }
+        Ok(p)
     }
 
     /// Loads the profile from storage.
@@ -98,12 +106,19 @@ pub enum ProfileError {
     Corrupt,
 }
 
-/// Fletcher-16 checksum (sums modulo 255).
+/// Fletcher-16 checksum (sums modulo 255, reduced by subtraction: no divider on the AVR).
+#[inline(never)]
 pub fn fletcher16(data: &[u8]) -> u16 {
     let (mut a, mut b) = (0u16, 0u16);
     for &x in data {
-        a = (a + x as u16) % 255;
-        b = (b + a) % 255;
+        a += x as u16;
+        if a >= 255 {
+            a -= 255;
+        }
+        b += a;
+        if b >= 255 {
+            b -= 255;
+        }
     }
     (b << 8) | a
 }

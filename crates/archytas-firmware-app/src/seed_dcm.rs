@@ -23,15 +23,17 @@ pub const GYRO_LIMIT: f32 = 2000.0 * core::f32::consts::PI / 180.0;
 
 /// The seed's DCM filter, compact; see the module docs.
 #[derive(Clone, Debug)]
-pub struct SeedDcm {
+pub struct SeedDcm<const TUNED: bool = false> {
     r: [V; 3],
     omega_i: V,
     omega_p: V,
     /// Held heading (cos h, sin h); valid once `has_heading`.
     heading: (f32, f32),
     has_heading: bool,
-    k: Gains,
 }
+
+/// The filter with `archytas-dcm`'s tuned time constants.
+pub type TunedGainsDcm = SeedDcm<true>;
 
 /// Drift-correction coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,25 +116,33 @@ fn usable(v: &V) -> bool {
     n2.is_finite() && n2 > f32::EPSILON * f32::EPSILON * f32::EPSILON
 }
 
-impl SeedDcm {
-    /// A filter with these gains, level and heading north.
-    pub const fn new(k: Gains) -> Self {
+impl SeedDcm<false> {
+    /// The seed's gains.
+    pub const fn seed() -> Self {
+        Self::new()
+    }
+}
+
+impl SeedDcm<true> {
+    /// The tuned time constants.
+    pub const fn tuned_gains() -> Self {
+        Self::new()
+    }
+}
+
+impl<const TUNED: bool> SeedDcm<TUNED> {
+    /// The gains (compile-time constants).
+    pub const K: Gains = if TUNED { Gains::TUNED } else { Gains::SEED };
+
+    /// A filter level and heading north.
+    pub const fn new() -> Self {
         SeedDcm {
             r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             omega_i: [0.0; 3],
             omega_p: [0.0; 3],
             heading: (1.0, 0.0),
             has_heading: false,
-            k,
         }
-    }
-    /// The seed's gains.
-    pub const fn seed() -> Self {
-        Self::new(Gains::SEED)
-    }
-    /// The tuned time constants.
-    pub const fn tuned_gains() -> Self {
-        Self::new(Gains::TUNED)
     }
     /// The integrator `Ω_I`, rad/s (negated gyro-bias estimate).
     pub fn integrator(&self) -> Vector3<f32> {
@@ -197,7 +207,7 @@ impl SeedDcm {
     /// `Drift_correction` (seed §5).
     #[inline(never)]
     fn drift_correction(&mut self, a: Option<&V>, dt: f32) -> UpdateFlags {
-        let k = self.k;
+        let k = Self::K;
         let dt_i = if k.ki_per_second { dt } else { 1.0 };
         let row2 = self.r[2];
         let mut flags = UpdateFlags::NONE;
@@ -247,7 +257,7 @@ impl SeedDcm {
             None
         };
         let accel = if usable(&accel) {
-            Some(scaled(&accel, self.k.accel_scale)).filter(finite)
+            Some(scaled(&accel, Self::K.accel_scale)).filter(finite)
         } else {
             None
         };
@@ -267,7 +277,7 @@ impl SeedDcm {
     }
 }
 
-impl Estimator<f32> for SeedDcm {
+impl<const TUNED: bool> Estimator<f32> for SeedDcm<TUNED> {
     fn update(&mut self, gyro: Vector3<f32>, accel: Vector3<f32>, mag: Option<Vector3<f32>>, dt: f32) -> UpdateFlags {
         self.step(gyro.to_array(), accel.to_array(), mag.map(|m| m.to_array()), dt)
     }
@@ -282,6 +292,6 @@ impl Estimator<f32> for SeedDcm {
         EulerAngles::from_rotation_matrix(&self.dcm())
     }
     fn reset(&mut self) {
-        *self = Self::new(self.k);
+        *self = Self::new();
     }
 }

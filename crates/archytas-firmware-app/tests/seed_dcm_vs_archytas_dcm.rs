@@ -1,7 +1,7 @@
 //! The compact firmware DCM computes what `archytas_dcm::Dcm::seed()` computes, sample by sample.
 
 use archytas_dcm::{Dcm, DcmParams, Gains};
-use archytas_firmware_app::seed_dcm::SeedDcm;
+use archytas_firmware_app::seed_dcm::{SeedDcm, TunedGainsDcm};
 use archytas_math::{Estimator, Vector3};
 
 /// A deterministic motion: still, then rotations about each axis, noisy sensors, a magnetometer
@@ -41,7 +41,7 @@ fn stream() -> Vec<(Vector3<f32>, Vector3<f32>, Option<Vector3<f32>>, f32)> {
     out
 }
 
-fn compare(mut lite: SeedDcm, mut full: Dcm<f32>) {
+fn compare<L: Estimator<f32>>(mut lite: L, mut full: Dcm<f32>) {
     let mut worst = 0.0f32;
     for (k, (g, a, m, dt)) in stream().into_iter().enumerate() {
         let fl = lite.update(g, a, m, dt);
@@ -78,7 +78,7 @@ fn tuned_gains_match_archytas_dcm_with_the_same_gains() {
         },
         ..DcmParams::seed()
     };
-    compare(SeedDcm::tuned_gains(), Dcm::new(p));
+    compare(TunedGainsDcm::tuned_gains(), Dcm::new(p));
 }
 
 #[test]

@@ -148,19 +148,17 @@ impl Usart {
 
 impl Sink for Usart {
     #[inline(never)]
-    fn write_bytes(&mut self, bytes: &[u8]) {
+    fn write_byte(&mut self, b: u8) {
         let r = rings();
-        for &b in bytes {
-            // SAFETY: see `Shared`; main is the only writer of tx_head and tx[head].
-            unsafe {
-                let head = core::ptr::read_volatile(&(*r).tx_head);
-                let next = head.wrapping_add(1) & (TX_LEN as u8 - 1);
-                while core::ptr::read_volatile(&(*r).tx_tail) == next {}
-                core::ptr::write_volatile(&mut (*r).tx[head as usize], b);
-                core::ptr::write_volatile(&mut (*r).tx_head, next);
-            }
-            dp().USART0.ucsr0b().write(|w| unsafe { w.bits(UCSRB_BASE | UDRIE) });
+        // SAFETY: see `Shared`; main is the only writer of tx_head and tx[head].
+        unsafe {
+            let head = core::ptr::read_volatile(&(*r).tx_head);
+            let next = head.wrapping_add(1) & (TX_LEN as u8 - 1);
+            while core::ptr::read_volatile(&(*r).tx_tail) == next {}
+            core::ptr::write_volatile(&mut (*r).tx[head as usize], b);
+            core::ptr::write_volatile(&mut (*r).tx_head, next);
         }
+        dp().USART0.ucsr0b().write(|w| unsafe { w.bits(UCSRB_BASE | UDRIE) });
     }
 }
 
@@ -385,10 +383,13 @@ impl I2c for Twi {
 
 /// The attitude filter: the seed's DCM with the seed's gains, or the tuned ones with
 /// `--features tuned` (see `archytas_firmware_app::seed_dcm`).
+#[cfg(not(feature = "tuned"))]
 pub fn filter() -> archytas_firmware_app::seed_dcm::SeedDcm {
-    if cfg!(feature = "tuned") {
-        archytas_firmware_app::seed_dcm::SeedDcm::tuned_gains()
-    } else {
-        archytas_firmware_app::seed_dcm::SeedDcm::seed()
-    }
+    archytas_firmware_app::seed_dcm::SeedDcm::seed()
+}
+
+/// The attitude filter with the tuned gains.
+#[cfg(feature = "tuned")]
+pub fn filter() -> archytas_firmware_app::seed_dcm::TunedGainsDcm {
+    archytas_firmware_app::seed_dcm::TunedGainsDcm::tuned_gains()
 }

@@ -13,7 +13,7 @@ archytas_math::link_avr_libc!();
 
 mod hw;
 
-use archytas_firmware_app::{App, Board, Config};
+use archytas_firmware_app::{App, Board};
 
 #[cfg(not(any(feature = "atmega168", feature = "atmega328p")))]
 compile_error!("select the MCU: --features atmega168 or --features atmega328p");
@@ -36,7 +36,7 @@ fn main() -> ! {
     };
     // SAFETY: the USART ring is initialised; interrupts may run from now on.
     unsafe { avr_device::interrupt::enable() };
-    let mut app = App::new(hw::filter(), Config::SEED);
+    let mut app = App::new(hw::filter());
     app.boot(&mut board);
     loop {
         app.poll(&mut board);
