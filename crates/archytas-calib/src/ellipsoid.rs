@@ -297,18 +297,18 @@ impl MagAccumulator {
             });
         }
         let (c_s, r_s) = sphere(&nz)?;
-        if let Some((lo, hi)) = opts.field_range {
-            let r = nz.sigma * r_s;
-            if !(r >= lo && r <= hi) {
-                return Err(CalibError::FieldStrengthImplausible { got: r });
-            }
-        }
         let cov_s = coverage(&nz.cov, &NMatrix3::identity(), r_s, opts)?;
         if cov_s.verdict == CoverageVerdict::Insufficient {
             return Err(CalibError::InsufficientCoverage {
                 weakest_axis: cov_s.weakest_axis,
                 ratio: cov_s.eigenvalues[0],
             });
+        }
+        if let Some((lo, hi)) = opts.field_range {
+            let r = nz.sigma * r_s;
+            if !(r >= lo && r <= hi) {
+                return Err(CalibError::FieldStrengthImplausible { got: r });
+            }
         }
         let s_v = NMatrix3::identity() / (r_s * r_s);
         let q = residual_coefficients(&s_v, &c_s);

@@ -17,6 +17,9 @@ pub struct StillnessConfig<T> {
     pub gyro_std_max: T,
     /// Largest per-axis accelerometer standard deviation over a still window, m/s².
     pub accel_std_max: T,
+    /// Largest norm of the mean gyro reading over a still window, rad/s: the bound on the gyro
+    /// bias. A turn at constant rate has no variance; only this tells it from a bias.
+    pub gyro_mean_max: T,
     /// Physical units per input unit of the gyro (1 for rad/s input; 0.07·π/180 for L3GD20
     /// counts at 2000 dps).
     pub gyro_scale: T,
@@ -27,12 +30,15 @@ pub struct StillnessConfig<T> {
 impl<T: Real> StillnessConfig<T> {
     /// Defaults for SI input: windows of `window` samples, gyro σ < 0.01 rad/s (0.57 °/s), accel
     /// σ < 0.1 m/s² — well above the noise of MEMS parts (Table 1 noise PSD (0.1/60)² (°/s)²/Hz,
-    /// consumer parts ~0.1–0.3 °/s at 50–100 Hz) and well below hand-held motion.
+    /// consumer parts ~0.1–0.3 °/s at 50–100 Hz) and well below hand-held motion; mean gyro
+    /// below 0.1 rad/s (5.7 °/s; raise it for parts with a larger zero-rate level, e.g. the
+    /// L3GD20 at 2000 dps full scale).
     pub fn si(window: u32) -> Self {
         Self {
             window,
             gyro_std_max: T::lit(0.01),
             accel_std_max: T::lit(0.1),
+            gyro_mean_max: T::lit(0.1),
             gyro_scale: T::ONE,
             accel_scale: T::ONE,
         }
@@ -128,10 +134,12 @@ impl<T: Real> StillnessDetector<T> {
         }
         let gyro_std = self.gyro.max_std(self.n) * self.cfg.gyro_scale.abs();
         let accel_std = self.accel.max_std(self.n) * self.cfg.accel_scale.abs();
+        let gyro_mean = self.gyro.mean.norm() * self.cfg.gyro_scale.abs();
         let still = gyro_std.is_finite()
             && accel_std.is_finite()
             && gyro_std <= self.cfg.gyro_std_max
-            && accel_std <= self.cfg.accel_std_max;
+            && accel_std <= self.cfg.accel_std_max
+            && gyro_mean <= self.cfg.gyro_mean_max;
         let stats = WindowStats {
             still,
             gyro_std,
@@ -304,6 +312,22 @@ mod tests {
             last = s.push(Vector3::new(noisy(i, 0.5), 0.0, 0.0), Vector3::new(0.0, 0.0, 9.81));
         }
         assert_eq!(last, StartupStatus::Failed(CalibError::NeverStill));
+    }
+
+    #[test]
+    fn a_constant_rate_turn_is_not_still() {
+        // 0.5 rad/s about z without any variance: only the mean bound rejects it.
+        let mut d = StillnessDetector::new(StillnessConfig::<f64>::si(10));
+        let w = (0..10)
+            .filter_map(|_| d.push(Vector3::new(0.0, 0.0, 0.5), Vector3::new(0.0, 0.0, 9.81)))
+            .last();
+        let w = w.unwrap();
+        assert!(w.gyro_std == 0.0 && !w.still);
+        // A 0.05 rad/s bias passes.
+        let w = (0..10)
+            .filter_map(|_| d.push(Vector3::new(0.0, 0.03, 0.04), Vector3::new(0.0, 0.0, 9.81)))
+            .last();
+        assert!(w.unwrap().still);
     }
 
     #[test]

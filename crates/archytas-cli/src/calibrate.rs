@@ -32,6 +32,9 @@ pub struct CalibrateArgs {
     /// Largest per-axis accelerometer standard deviation of a still window, m/s².
     #[arg(long, default_value_t = 0.1)]
     pub accel_std_max: f64,
+    /// Largest norm of the mean gyro reading of a still window (the bias bound), rad/s.
+    #[arg(long, default_value_t = 0.1)]
+    pub gyro_mean_max: f64,
     /// Gravity for the accelerometer fit, m/s².
     #[arg(long, default_value_t = STANDARD_GRAVITY)]
     pub gravity: f64,
@@ -83,6 +86,7 @@ pub fn calibrate(log: &Log, args: &CalibrateArgs) -> Calibration {
         window,
         gyro_std_max: args.gyro_std_max,
         accel_std_max: args.accel_std_max,
+        gyro_mean_max: args.gyro_mean_max,
         gyro_scale: 1.0,
         accel_scale: 1.0,
     };
@@ -207,6 +211,11 @@ pub fn report(log: &Log, c: &Calibration) -> String {
         }
         Err(e) => {
             let _ = writeln!(s, "mag fit: not fitted: {e}");
+            if let CalibError::InsufficientCoverage { weakest_axis: w, .. } = e {
+                // The sensor axis most perpendicular to the direction without spread.
+                let k = (0..3).min_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs())).unwrap_or(0);
+                let _ = writeln!(s, "  turn the board about its {} axis too", ["x", "y", "z"][k]);
+            }
         }
     }
     match &c.accel {

@@ -20,6 +20,7 @@ fn args(log: PathBuf, out: Option<PathBuf>) -> CalibrateArgs {
         window: 0.5,
         gyro_std_max: 0.01,
         accel_std_max: 0.1,
+        gyro_mean_max: 0.1,
         gravity: 9.80665,
     }
 }
@@ -139,4 +140,45 @@ fn a_log_that_never_rests_has_no_gyro_bias() {
     assert_eq!(c.still_windows.0, 0);
     assert_eq!(c.gyro, Err(CalibError::NeverStill));
     assert_eq!(c.profile.gyro.source, CalibrationSource::Identity);
+}
+
+#[test]
+fn a_log_turned_about_one_axis_reports_which_way_to_turn() {
+    let dir = tmpdir("oneaxis");
+    let log = dir.join("yaw_only.csv");
+    let mut text = String::from("t,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,moving\n");
+    for i in 0..3000 {
+        let t = i as f64 * 0.01;
+        let psi = 0.5 * t;
+        // Level board turning about its z axis: the field (16, 0, 41) µT turns in the x-y plane.
+        let noise = if i % 2 == 0 { 0.05 } else { -0.05 };
+        text += &format!(
+            "{t},0,0,0.5,0,0,9.81,{},{},{},1,0,0,0,1\n",
+            16.0 * psi.cos() + noise,
+            -16.0 * psi.sin() - noise,
+            41.0 + noise
+        );
+    }
+    std::fs::write(&log, text).unwrap();
+    let out = dir.join("p.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_archytas"))
+        .args(["calibrate", log.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = String::from_utf8_lossy(&o.stdout);
+    // Turning at a constant 0.5 rad/s has no gyro variance, but it is not rest.
+    assert!(
+        report.contains("still windows: 0 of 60") && report.contains("the board was never still"),
+        "{report}"
+    );
+    assert!(report.contains("orientation coverage too small"), "{report}");
+    // The weakest direction is z: either horizontal axis adds the missing spread.
+    assert!(
+        report.contains("turn the board about its x axis") || report.contains("turn the board about its y axis"),
+        "{report}"
+    );
+    // The profile is still written, with an identity magnetometer part.
+    let p: CalibrationProfile<f64> = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(p.mag.source, CalibrationSource::Identity);
 }
