@@ -1,13 +1,20 @@
 //! ns per predict+update step of the 6-state / 2-measurement constant-acceleration filter (state
 //! `[x, y, vx, vy, ax, ay]`, position measured), f32 and f64: `archytas-kalman` next to `adskalman` on the same model
-//! (dt = 1 s, white-noise-jerk Q with PSD 0.1 m²/s⁵, R = 25 m²·I₂, Joseph-form covariance update in both).
+//! (dt = 1 s, white-noise-jerk Q with PSD 0.1 m²/s⁵, R = 25 m²·I₂, P₀ = diag(10⁴, 10⁴, 100, 100, 1, 1), Joseph-form
+//! covariance update in all).
+//!
+//! - `PositionFilter`: the crate's 6-state filter (one 3-state covariance serving both axes, exact for this model);
+//! - `KalmanFilter<6>`: the generic core given the full 6×6 F, Q and 2×6 H, like `adskalman`;
+//! - `adskalman`: `KalmanFilterNoControl::step`.
 
 #![allow(non_snake_case)] // adskalman's trait methods are named F, Q, H, R.
 
 use std::hint::black_box;
 
 use adskalman::{KalmanFilterNoControl, ObservationModel, StateAndCovariance, TransitionModelLinearNoControl};
-use archytas_kalman::{ca_transition, position_h, white_noise_jerk_q, KalmanFilter};
+use archytas_kalman::{
+    ca_transition, position_h, white_noise_jerk_q, CaConfig, CovarianceUpdate, KalmanFilter, PositionFilter,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{Matrix2, RealField, SMatrix, SVector, Vector2, U2, U6};
 use rand::{rngs::StdRng, SeedableRng};
@@ -52,7 +59,9 @@ impl<T: RealField + Copy> Model<T> {
     }
 
     fn p0() -> SMatrix<T, 6, 6> {
-        SMatrix::from_diagonal(&SVector::from([1e4, 1e4, 100.0, 100.0, 1.0, 1.0].map(nalgebra::convert::<f64, T>)))
+        SMatrix::from_diagonal(&SVector::from(
+            [1e4, 1e4, 100.0, 100.0, 1.0, 1.0].map(nalgebra::convert::<f64, T>),
+        ))
     }
 }
 
@@ -95,6 +104,27 @@ fn bench_archytas<T: RealField + Copy>(c: &mut Criterion, name: &str) {
     });
 }
 
+fn bench_position_filter<T: RealField + Copy>(c: &mut Criterion, name: &str) {
+    let zs = track::<T>();
+    let config = CaConfig {
+        dt: T::one(),
+        jerk_psd: nalgebra::convert(0.1),
+        position_sigma: nalgebra::convert(5.0),
+        initial_sigma: [100.0, 10.0, 1.0].map(nalgebra::convert::<f64, T>),
+        covariance_update: CovarianceUpdate::Joseph,
+    };
+    let mut kf = PositionFilter::new(config).unwrap();
+    assert_eq!(kf.covariance(), Model::<T>::p0());
+    let mut i = 0;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let z = black_box(zs[i & 1023]);
+            i += 1;
+            kf.step(z).unwrap().nis
+        })
+    });
+}
+
 fn bench_adskalman<T: RealField + Copy>(c: &mut Criterion, name: &str) {
     let model = Model::<T>::new();
     let zs = track::<T>();
@@ -111,9 +141,11 @@ fn bench_adskalman<T: RealField + Copy>(c: &mut Criterion, name: &str) {
 }
 
 fn kalman(c: &mut Criterion) {
-    bench_archytas::<f32>(c, "kalman_6x2/archytas-kalman f32");
+    bench_position_filter::<f32>(c, "kalman_6x2/archytas PositionFilter f32");
+    bench_archytas::<f32>(c, "kalman_6x2/archytas KalmanFilter<6> f32");
     bench_adskalman::<f32>(c, "kalman_6x2/adskalman f32");
-    bench_archytas::<f64>(c, "kalman_6x2/archytas-kalman f64");
+    bench_position_filter::<f64>(c, "kalman_6x2/archytas PositionFilter f64");
+    bench_archytas::<f64>(c, "kalman_6x2/archytas KalmanFilter<6> f64");
     bench_adskalman::<f64>(c, "kalman_6x2/adskalman f64");
 }
 
