@@ -11,7 +11,9 @@
 //! - [`ScalarKalman`], [`Axis3`]: the seed's per-axis accelerometer smoother, exactly as written, with its
 //!   experiment settings as [`ScalarPreset`]s.
 //! - [`PositionFilter`]: the planar position filter `[x, y, vx, vy, ax, ay]`: [`PositionFilter::seed`] is the
-//!   seed's MATLAB function, [`PositionFilter::new`] / `default()` the correct constant-acceleration model.
+//!   seed's MATLAB function, [`PositionFilter::new`] / `default()` the correct constant-acceleration model. Both
+//!   treat the axes alike and independently, so it runs one 3-state filter whose covariance and gain serve both
+//!   axes: the same numbers as the 6×6 form (tested), about a fifth of its cost.
 //! - [`gps`]: latitude/longitude/altitude to a local flat-earth NED frame, and [`GpsSmoother`] for fixes at
 //!   irregular times, reporting position, velocity and their 1σ.
 //! - [`rts_smooth`]: fixed-interval Rauch–Tung–Striebel smoother over caller-supplied slices.
@@ -28,6 +30,12 @@
 //! σ, a wide P₀ and the Joseph covariance update. The missing ½dt² makes the seed's model inconsistent for an
 //! accelerating vehicle (the acceleration state reaches position only a step late, through velocity), and its
 //! Q does not scale with dt; for unaccelerated motion both models track the same line.
+//!
+//! # Covariance update
+//! The Joseph form (I − KH) P⁻ (I − KH)ᵀ + K R Kᵀ is evaluated with its products expanded, W = P⁻ − K (P⁻Hᵀ)ᵀ
+//! and P = W − (W Hᵀ − K R) Kᵀ: O(N²M) instead of O(N³), still correct for any gain. It keeps P positive definite
+//! in the badly conditioned case where the short form P⁻ − K H P⁻ fails (test
+//! `joseph_form_stays_positive_definite_where_the_short_form_breaks`).
 //!
 //! # Seed typo
 //! The seed gives the Kalman gain K as m×m; it is n×m (state × measurement): [`UpdateInfo::gain`] is an
