@@ -225,3 +225,33 @@ fn failed_update_leaves_the_state_untouched() {
     assert_eq!(err, Err(KalmanError::NonFiniteResult));
     assert_eq!(kf, before);
 }
+
+#[test]
+fn position_filter_refuses_non_finite_fixes_and_bad_settings() {
+    let mut kf = PositionFilter::<f32>::default();
+    kf.step(Vector2::new(1.0, 2.0)).unwrap();
+    let before = kf;
+    for z in [
+        Vector2::new(f32::NAN, 0.0),
+        Vector2::new(0.0, f32::INFINITY),
+        Vector2::new(f32::NEG_INFINITY, 0.0),
+    ] {
+        assert_eq!(kf.step(z), Err(KalmanError::NonFiniteInput));
+        assert_eq!(kf.update(z, None), Err(KalmanError::NonFiniteInput));
+        assert_eq!(kf, before);
+    }
+    assert_eq!(kf.predict_dt(0.0), Err(KalmanError::InvalidTimeStep));
+    assert_eq!(kf.predict_dt(f32::NAN), Err(KalmanError::InvalidTimeStep));
+    assert_eq!(kf.set_measurement_noise(-1.0), Err(KalmanError::InvalidParameter));
+    assert_eq!(kf, before);
+    assert!(PositionFilter::<f64>::new(CaConfig {
+        jerk_psd: 0.0,
+        ..CaConfig::default()
+    })
+    .is_err());
+    assert!(PositionFilter::<f64>::new(CaConfig {
+        dt: -1.0,
+        ..CaConfig::default()
+    })
+    .is_err());
+}
