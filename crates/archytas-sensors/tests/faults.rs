@@ -274,3 +274,51 @@ fn byte_level_api_matches_the_bus() {
         embedded_hal::i2c::ErrorKind::NoAcknowledge(embedded_hal::i2c::NoAcknowledgeSource::Data)
     );
 }
+
+#[test]
+fn each_driver_fails_typed_at_every_init_step_and_recovers() {
+    // L3G: WHO_AM_I, CTRL_REG4, CTRL_REG1.
+    for step in 0..3 {
+        let world = RefCell::new(SimBus::new(L3gSim::l3gd20()));
+        world.borrow_mut().fail_transaction(step, SimBusError::Bus);
+        let mut g = L3g::new(SimBus::shared(&world), 0x6B);
+        assert_eq!(g.init(), Err(Error::Bus(SimBusError::Bus)), "gyro step {step}");
+        g.init().unwrap();
+        g.set_config(GyroConfig::SEED).unwrap();
+        world.borrow_mut().devices_mut().set_angular_rate(RATE);
+        assert!((g.angular_rate().unwrap().rad_per_s() - RATE).norm() < 2e-3);
+    }
+    // Accelerometer: CTRL_REG1_A probe, CTRL_REG4_A, CTRL_REG1_A.
+    for step in 0..3 {
+        let world = RefCell::new(SimBus::new(Lsm303AccelSim::lsm303dlm()));
+        world
+            .borrow_mut()
+            .fail_transaction(step, SimBusError::NoAcknowledgeAddress);
+        let mut a = Lsm303Accel::new(SimBus::shared(&world), AccelChip::Lsm303dlm);
+        assert_eq!(
+            a.init(),
+            Err(Error::Bus(SimBusError::NoAcknowledgeAddress)),
+            "accel step {step}"
+        );
+        a.init().unwrap();
+        a.set_config(AccelConfig::SEED).unwrap();
+        world.borrow_mut().devices_mut().set_specific_force(FORCE);
+        assert!((a.acceleration().unwrap().m_per_s2() - FORCE).norm() < 0.05);
+    }
+    // Magnetometer: IRA..IRC, WHO_AM_I_M, CRA, CRB, MR.
+    for step in 0..5 {
+        let world = RefCell::new(SimBus::new(Lsm303MagSim::lsm303dlh()));
+        world.borrow_mut().fail_transaction(step, SimBusError::ArbitrationLoss);
+        let mut m = Lsm303Mag::new(SimBus::shared(&world), MagChip::Lsm303dlh);
+        assert_eq!(
+            m.init(),
+            Err(Error::Bus(SimBusError::ArbitrationLoss)),
+            "mag step {step}"
+        );
+        let id = m.init().unwrap();
+        assert!(id.is_lsm303() && !id.answers_dlm_id());
+        m.set_config(MagConfig::SEED).unwrap();
+        world.borrow_mut().devices_mut().set_field(FIELD);
+        assert!((m.magnetic_field().unwrap().micro_tesla() - FIELD).norm() < 0.2);
+    }
+}
