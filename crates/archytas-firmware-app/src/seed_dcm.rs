@@ -101,6 +101,14 @@ fn axpy(y: &mut V, a: f32, x: &V) {
     }
 }
 
+/// `y += x`.
+#[inline(never)]
+fn add(y: &mut V, x: &V) {
+    for i in 0..3 {
+        y[i] += x[i];
+    }
+}
+
 #[inline(never)]
 fn scaled(x: &V, a: f32) -> V {
     [x[0] * a, x[1] * a, x[2] * a]
@@ -173,48 +181,52 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
     #[inline(never)]
     fn matrix_update(&mut self, gyro: &V, dt: f32) {
         let mut w = *gyro;
-        axpy(&mut w, 1.0, &self.omega_i);
-        axpy(&mut w, 1.0, &self.omega_p);
+        add(&mut w, &self.omega_i);
+        add(&mut w, &self.omega_p);
         let v = scaled(&w, dt);
         for row in self.r.iter_mut() {
             let c = cross(row, &v);
-            axpy(row, 1.0, &c);
+            add(row, &c);
         }
     }
 
-    /// `Normalize`; restores `prev` if the result is not finite.
+    /// `Normalize`, in place. A non-finite result (impossible with the validated, bounded
+    /// inputs of [`Estimator::update`], but cheap to guard) resets the attitude to level/north and
+    /// is flagged; `archytas-dcm` restores the previous matrix instead, which costs 36 bytes of
+    /// stack here.
     #[inline(never)]
-    fn normalize(&mut self, prev: &[V; 3]) -> UpdateFlags {
-        let [r0, r1, _] = self.r;
-        let err = -dot(&r0, &r1) * 0.5;
-        let mut t0 = r0;
-        axpy(&mut t0, err, &r1);
-        let mut t1 = r1;
-        axpy(&mut t1, err, &r0);
-        let t2 = cross(&t0, &t1);
-        let t = [t0, t1, t2];
-        for i in 0..3 {
-            self.r[i] = scaled(&t[i], 0.5 * (3.0 - dot(&t[i], &t[i])));
+    fn normalize(&mut self) -> UpdateFlags {
+        let err = -dot(&self.r[0], &self.r[1]) * 0.5;
+        let r0 = self.r[0];
+        let r1 = self.r[1];
+        axpy(&mut self.r[0], err, &r1);
+        axpy(&mut self.r[1], err, &r0);
+        self.r[2] = cross(&self.r[0], &self.r[1]);
+        for row in self.r.iter_mut() {
+            let k = 0.5 * (3.0 - dot(row, row));
+            for x in row.iter_mut() {
+                *x *= k;
+            }
         }
         if self.r.iter().all(finite) {
             UpdateFlags::NONE
         } else {
-            self.r = *prev;
+            *self = Self::new();
             UpdateFlags::STATE_RECOVERED
         }
     }
 
     /// `Drift_correction` (seed §5).
     #[inline(never)]
-    fn drift_correction(&mut self, a: Option<&V>, dt: f32) -> UpdateFlags {
+    /// `a_norm`: |a| in g (from the input's norm, computed once in `step`).
+    fn drift_correction(&mut self, a: Option<&V>, a_norm: f32, dt: f32) -> UpdateFlags {
         let k = Self::K;
         let dt_i = if k.ki_per_second { dt } else { 1.0 };
         let row2 = self.r[2];
         let mut flags = UpdateFlags::NONE;
         let mut omega_p = [0.0; 3];
         if let Some(a) = a {
-            let magnitude = Real::sqrt(dot(a, a)) * k.inv_gravity;
-            let w = (1.0 - 2.0 * (1.0 - magnitude).abs()).clamp(0.0, 1.0);
+            let w = (1.0 - 2.0 * (1.0 - a_norm).abs()).clamp(0.0, 1.0);
             let e = cross(a, &row2);
             if w > 0.0 {
                 omega_p = scaled(&e, k.kp_rp * w);
@@ -256,11 +268,15 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
             flags.insert(UpdateFlags::GYRO_REJECTED);
             None
         };
-        let accel = if usable(&accel) {
+        // |f|² once: the usability test and the accelerometer weight's |a| (in g) share it.
+        let n2 = dot(&accel, &accel);
+        let usable = n2.is_finite() && n2 > f32::EPSILON * f32::EPSILON * f32::EPSILON;
+        let accel = if usable {
             Some(scaled(&accel, Self::K.accel_scale)).filter(finite)
         } else {
             None
         };
+        let a_norm = Real::sqrt(n2) * (-Self::K.accel_scale * Self::K.inv_gravity);
         if accel.is_none() {
             flags.insert(UpdateFlags::ACCEL_REJECTED);
         }
@@ -268,11 +284,10 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
             flags.insert(self.compass(&m));
         }
         if let Some(g) = gyro {
-            let prev = self.r;
             self.matrix_update(&g, dt);
-            flags.insert(self.normalize(&prev));
+            flags.insert(self.normalize());
         }
-        flags.insert(self.drift_correction(accel.as_ref(), dt));
+        flags.insert(self.drift_correction(accel.as_ref(), a_norm, dt));
         flags
     }
 }

@@ -34,7 +34,10 @@ fn rate(t: f64) -> [f64; 3] {
 }
 const FAULT: (f64, f64) = (9.5, 9.6);
 const DISTURBANCE: (f64, f64) = (10.5, 11.5);
-const END: f64 = 14.5;
+/// AN mode is switched off here: the busy-time figures are taken after it, in the seed's
+/// default output mode (`!ANG:` only).
+const AN_OFF: f64 = 14.5;
+const END: f64 = 16.5;
 
 /// The profile preloaded in EEPROM: no hard iron, spans matching the DLHC gains at ±1.3 gauss
 /// (1100 LSB/gauss xy, 980 z) over ±50 µT, so calibrated values are field / 100 µT.
@@ -69,30 +72,34 @@ impl Truth {
 struct Line {
     t: f64,
     ang: [f64; 3],
-    an: [i16; 9],
-    dt_us: u32,
+    /// Raw values and DT (AN mode only).
+    an: Option<([i16; 9], u32)>,
     st: u8,
 }
 
 fn parse_line(l: &str, t: f64) -> Option<Line> {
     let rest = l.strip_prefix("!ANG:")?;
-    let mut it = rest.split(',');
+    let mut it = rest.split(',').peekable();
     let mut ang = [0.0; 3];
     for a in ang.iter_mut() {
         *a = it.next()?.parse().ok()?;
     }
-    let mut an = [0i16; 9];
-    let first = it.next()?.strip_prefix("AN:")?;
-    an[0] = first.parse().ok()?;
-    for a in an.iter_mut().skip(1) {
-        *a = it.next()?.parse().ok()?;
+    let mut an = None;
+    if let Some(first) = it.peek().and_then(|f| f.strip_prefix("AN:")) {
+        let mut raw = [0i16; 9];
+        raw[0] = first.parse().ok()?;
+        it.next();
+        for a in raw.iter_mut().skip(1) {
+            *a = it.next()?.parse().ok()?;
+        }
+        let dt_us = it.next()?.strip_prefix("DT:")?.parse().ok()?;
+        an = Some((raw, dt_us));
     }
-    let dt_us = it.next()?.strip_prefix("DT:")?.parse().ok()?;
     let st = match it.next() {
         Some(s) => s.strip_prefix("ST:")?.parse().ok()?,
         None => 0,
     };
-    Some(Line { t, ang, an, dt_us, st })
+    it.next().is_none().then_some(Line { t, ang, an, st })
 }
 
 fn angle_diff(a: f64, b: f64) -> f64 {
@@ -117,7 +124,12 @@ fn run(mcu: Mcu) {
     // Lines are time-stamped by the cycle at which their first byte left the UART.
     let mut lines_t: Vec<(usize, f64)> = Vec::new();
     let mut seen = 0usize;
+    let mut an_off_sent = false;
     sim.run_until((END * F_CPU as f64) as u64, |s, t| {
+        if t >= AN_OFF && !an_off_sent {
+            an_off_sent = true;
+            s.uart_in.push_back(b'a');
+        }
         let (w, f, m) = truth.step(t, 1e-3);
         s.board.set_board_motion(Mounting::Underside, w, f, m);
         s.bus_dead = (FAULT.0..FAULT.1).contains(&t);
@@ -186,11 +198,15 @@ fn run(mcu: Mcu) {
     let mut host = Dcm::<f32>::seed();
     let p = profile();
     let mut worst = 0.0f64;
+    let mut compared = 0;
     for (k, l) in lines.iter().enumerate() {
+        let Some((a, dt_us)) = &l.an else {
+            assert!(l.t > AN_OFF, "AN fields missing at {:.2} s", l.t);
+            break;
+        };
         if l.st & (status::GYRO_FAIL | status::ACCEL_FAIL) != 0 {
             continue;
         }
-        let a = &l.an;
         let g = Vector3::new(
             counts_to_si(a[0], ofs[0], GYRO_RAD_PER_COUNT),
             counts_to_si(a[1], ofs[1], GYRO_RAD_PER_COUNT),
@@ -203,7 +219,8 @@ fn run(mcu: Mcu) {
         );
         let mag_loop = (k + 1) % 5 == 0 && l.st & status::MAG_FAIL == 0;
         let m = mag_loop.then(|| mag_normalized(&[a[6], a[7], a[8]], &p));
-        host.update(g, acc, m, l.dt_us as f32 * 1e-6);
+        host.update(g, acc, m, *dt_us as f32 * 1e-6);
+        compared += 1;
         let e = host.euler();
         let h = [e.roll as f64 / DEG, e.pitch as f64 / DEG, e.yaw as f64 / DEG];
         for i in 0..3 {
@@ -218,6 +235,8 @@ fn run(mcu: Mcu) {
             );
         }
     }
+
+    assert!(compared > 600, "only {compared} loops compared with the host");
 
     // --- the motion is followed (roll, pitch, yaw of the script)
     let at = |t: f64| {
@@ -259,20 +278,26 @@ fn run(mcu: Mcu) {
     // --- the disturbance pulls the seed's yaw (it has no rejection), and it comes back
     let d = at(DISTURBANCE.1 - 0.05).ang[2];
     assert!(angle_diff(d, 90.0) > 5.0, "disturbance had no effect: yaw {d}");
-    let back = lines.last().unwrap().ang[2];
+    let back = at(AN_OFF).ang[2];
     assert!(
         angle_diff(back, 90.0) < 2.0,
         "yaw did not return after the disturbance: {back}"
     );
 
+    assert!(
+        lines.iter().filter(|l| l.t > AN_OFF + 0.1).all(|l| l.an.is_none()),
+        "AN mode not switched off"
+    );
+
     // --- measurements
-    report(mcu, &sim, n, worst);
+    report(mcu, &sim, n, worst, ((AN_OFF + 0.2) * F_CPU as f64) as u64);
 }
 
-fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64) {
+fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
     let mk = &sim.s.marks;
     let (mut filt, mut filt_mag, mut busy, mut busy_mag, mut read, mut mag_read, mut output) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut busy_an, mut output_an) = (vec![], vec![]);
     let mut i = 0;
     while i < mk.len() {
         if mk[i].0 != marks::LOOP_START {
@@ -297,11 +322,15 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64) {
                 filt_mag.push(f1 - f0);
                 busy_mag.push(e - s);
                 mag_read.push(c(marks::COMPASS_END).unwrap() - c(marks::COMPASS_START).unwrap());
-            } else {
+            } else if s >= default_mode_from {
                 filt.push(f1 - f0);
                 busy.push(e - s);
                 read.push(r - s);
                 output.push(e - f1);
+            } else {
+                filt.push(f1 - f0);
+                busy_an.push(e - s);
+                output_an.push(e - f1);
             }
         }
         i = j;
@@ -312,9 +341,10 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64) {
          DCM step (update + Euler), no-mag loops: mean {:.0} max {} cycles (budget 24000, C 39680)\n\
          DCM step on mag loops: mean {:.0} max {}; compass heading = difference {:.0} cycles (budget 8000, C 13302)\n\
          magnetometer read (I2C): mean {:.0} cycles\n\
-         busy per 50 Hz loop, compass loops excluded: mean {:.0} max {} cycles (budget 38000, C ~76600)\n\
-         \x20 of which gyro+accel read {:.0}, output {:.0}; busy on compass loops: mean {:.0} max {}\n\
-         peak stack {} B (RAMEND - min SP)\n",
+         busy per 50 Hz loop (!ANG output), compass loops excluded: mean {:.0} max {} cycles (budget 38000, C ~76600)\n\
+         \x20 of which gyro+accel read {:.0}, output {:.0}; busy on compass loops (AN mode): mean {:.0} max {}\n\
+         busy per loop in AN mode (+AN,DT fields): mean {:.0}, of which output {:.0}\n\
+         peak stack {} B (RAMEND - min SP, at pc {:#x})\n",
         mean(&filt),
         max(&filt),
         mean(&filt_mag),
@@ -327,9 +357,18 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64) {
         mean(&output),
         mean(&busy_mag),
         max(&busy_mag),
-        sim.peak_stack()
+        mean(&busy_an),
+        mean(&output_an),
+        sim.peak_stack(),
+        sim.min_sp_pc
     );
     println!("{s}");
+    if let Some(p) = &sim.profile {
+        let mut v: Vec<_> = p.iter().collect();
+        v.sort();
+        let dump: String = v.iter().map(|(pc, n)| format!("{pc:x} {n}\n")).collect();
+        let _ = std::fs::write(format!("/tmp/profile-{}.txt", mcu.name()), dump);
+    }
     let out = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../archytas-firmware/target")
         .join(format!("sim-report-{}.txt", mcu.name()));

@@ -87,6 +87,10 @@ pub struct Sim {
     pub s: Box<Shared>,
     /// Lowest stack pointer seen.
     pub min_sp: u16,
+    /// Program counter (byte address) when the lowest SP was seen.
+    pub min_sp_pc: u32,
+    /// Instructions executed per PC inside the filter step (marker 3 → 4), when enabled.
+    pub profile: Option<std::collections::HashMap<u32, u64>>,
     _fw: Box<ffi::elf_firmware_t>,
 }
 
@@ -195,6 +199,8 @@ impl Sim {
                 uart_in_irq,
                 s,
                 min_sp: u16::MAX,
+                min_sp_pc: 0,
+                profile: std::env::var_os("ARCHYTAS_FW_PROFILE").map(|_| Default::default()),
                 _fw: fw,
             }
         }
@@ -240,12 +246,20 @@ impl Sim {
             let data = unsafe { (*self.avr).data };
             let sp = unsafe { u16::from_le_bytes([*data.add(0x5D), *data.add(0x5E)]) };
             // Ignore the reset value before the runtime sets SP.
-            if sp > 0x100 {
-                self.min_sp = self.min_sp.min(sp);
+            if sp > 0x100 && sp < self.min_sp {
+                self.min_sp = sp;
+                self.min_sp_pc = unsafe { (*self.avr).pc };
             }
             if self.s.xon {
                 if let Some(b) = self.s.uart_in.pop_front() {
                     unsafe { ffi::avr_raise_irq(self.uart_in_irq, b as u32) };
+                }
+            }
+            if let Some(p) = self.profile.as_mut() {
+                let inside = self.s.marks.last().map(|m| m.0 == 3).unwrap_or(false);
+                if inside {
+                    let pc = unsafe { (*self.avr).pc };
+                    *p.entry(pc).or_insert(0) += 1;
                 }
             }
             if self.cycle() >= next_ms {
