@@ -19,7 +19,7 @@ use archytas_cli::filters::{FilterSpec, FILTERS};
 use archytas_cli::log::{expand_inputs, read_log, Log};
 use archytas_cli::metrics::evaluate;
 use archytas_cli::run::run_filter;
-use archytas_math::{Frame, Vector3};
+use archytas_math::{Frame, Quaternion, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use std::path::PathBuf;
 
@@ -50,6 +50,27 @@ fn sphere_only(log: &Log) -> Option<MagFit> {
 fn heading(spec: &FilterSpec, log: &Log) -> f64 {
     let frame = log.frame_or(None).unwrap_or(Frame::Enu);
     evaluate(log, &run_filter(spec, log, frame, false).estimates).heading_deg
+}
+
+/// The field seen through the ground truth: the corrected magnetometer rotated into the log's
+/// (magnetic-north ENU) frame on every moving row with truth. Returns the mean and the RMS of
+/// its heading (atan2(east, north), 0 = the frame's north), degrees. A correct calibration makes
+/// the earth-frame field constant; the mean is the north offset the calibration implies.
+fn field_in_truth_frame(log: &Log) -> (f64, f64) {
+    let (mut h1, mut h2, mut n) = (0.0, 0.0, 0.0);
+    for r in log.rows.iter().filter(|r| r.moving) {
+        let Some(q) = r.truth else { continue };
+        let Some(q) = UnitQuaternion::try_new(Quaternion::new(q[0], q[1], q[2], q[3])) else {
+            continue;
+        };
+        let m = q.rotate(Vector3::from(r.mag));
+        let h = m.x.atan2(m.y);
+        h1 += h;
+        h2 += h * h;
+        n += 1.0;
+    }
+    let n = f64::max(n, 1.0);
+    ((h1 / n).to_degrees(), (h2 / n).sqrt().to_degrees())
 }
 
 fn main() {
@@ -114,6 +135,33 @@ fn main() {
                 .collect()
         })
         .collect();
+    println!("earth-frame field through the ground truth (moving rows): heading mean / RMS, degrees");
+    println!(
+        "{:<46} {:>16} {:>16} {:>16} {:>16}",
+        "log", "raw", "own fit", "own hard iron", "pooled"
+    );
+    let mut fsum = [(0.0, 0.0); 4];
+    for (log, full, sph) in &logs {
+        let variants = [
+            Some(field_in_truth_frame(log)),
+            full.as_ref().map(|f| field_in_truth_frame(&calibrated(log, f))),
+            sph.as_ref().map(|f| field_in_truth_frame(&calibrated(log, f))),
+            pooled.as_ref().map(|f| field_in_truth_frame(&calibrated(log, f))),
+        ];
+        let mut line = format!("{:<46}", log.name);
+        for (k, v) in variants.iter().enumerate() {
+            let v = v.unwrap_or_else(|| field_in_truth_frame(log));
+            fsum[k].0 += v.0.abs();
+            fsum[k].1 += v.1;
+            line += &format!(" {:>7.3} / {:>6.3}", v.0, v.1);
+        }
+        println!("{line}");
+    }
+    let mut line = format!("{:<46}", "mean of |mean| / mean of RMS");
+    for v in fsum {
+        line += &format!(" {:>7.3} / {:>6.3}", v.0 / logs.len() as f64, v.1 / logs.len() as f64);
+    }
+    println!("{line}\n");
     println!("heading RMSE, degrees: raw -> own fit (kind) / own hard-iron only / pooled fit");
     let mut header = format!("{:<46} {:<10}", "log", "fit");
     for s in &specs {
