@@ -26,6 +26,7 @@ fn white_noise_plus_random_walk() {
     let p01 = curve.iter().find(|p| (p.tau - 0.1).abs() < 1e-9).unwrap();
     assert!((p01.adev / (n_arw / 0.1f64.sqrt()) - 1.0).abs() < 0.02, "{p01:?}");
     let np = noise_parameters(&curve).unwrap();
+    eprintln!("recovered: {np:?}");
     assert!((np.angle_random_walk / n_arw - 1.0).abs() < 0.05, "{np:?}");
     assert!((np.rate_random_walk / k_rrw - 1.0).abs() < 0.25, "{np:?}");
     // No flicker injected: the minimum is where σ² = N²/τ + K²τ/3 is smallest, τ* = √3·N/K ≈ 34.6 s,

@@ -39,6 +39,12 @@ fn expected() -> (na::Matrix3<f64>, f64) {
     (w.try_inverse().unwrap() * c, 48.0 * c)
 }
 
+fn max_dm(got: &archytas_math::Matrix3<f64>, want: &na::Matrix3<f64>) -> f64 {
+    (0..9)
+        .map(|k| (got.m[k / 3][k % 3] - want[(k / 3, k % 3)]).abs())
+        .fold(0.0, f64::max)
+}
+
 fn check_matrix(got: &archytas_math::Matrix3<f64>, want: &na::Matrix3<f64>, tol: f64) {
     for i in 0..3 {
         for j in 0..3 {
@@ -70,6 +76,13 @@ fn full_coverage_recovers_hard_and_soft_iron() {
     let (m, r) = expected();
     // Tolerances: hard iron 0.1 µT, soft iron 0.003 per entry, field 0.1 %, with 0.3 µT noise.
     let b = fit.calibration.offset;
+    eprintln!(
+        "full coverage: |Δb| = {:.4} µT, max |ΔM| = {:.5}, ΔR/R = {:.2e}, residual {:.3} µT",
+        (b - Vector3::new(25.0, -41.0, 13.5)).norm(),
+        max_dm(&fit.calibration.matrix, &m),
+        fit.field_strength / r - 1.0,
+        fit.residual_rms
+    );
     assert!((b - Vector3::new(25.0, -41.0, 13.5)).norm() < 0.1, "b = {b:?}");
     check_matrix(&fit.calibration.matrix, &m, 0.003);
     assert!(
@@ -132,6 +145,14 @@ fn partial_coverage_still_recovers_within_looser_tolerance() {
     let (m, r) = expected();
     // Tolerances: hard iron 1 µT, soft iron 0.02 per entry, field 1 %.
     assert_eq!(fit.kind, FitKind::Ellipsoid, "{fit:?}");
+    eprintln!(
+        "±35° coverage: |Δb| = {:.4} µT, max |ΔM| = {:.5}, ΔR/R = {:.2e}, λmin {:.4}, gap {:.1}",
+        (fit.calibration.offset - Vector3::new(25.0, -41.0, 13.5)).norm(),
+        max_dm(&fit.calibration.matrix, &m),
+        fit.field_strength / r - 1.0,
+        fit.coverage.eigenvalues[0],
+        fit.eigen_gap
+    );
     assert!(
         (fit.calibration.offset - Vector3::new(25.0, -41.0, 13.5)).norm() < 1.0,
         "{fit:?}"
