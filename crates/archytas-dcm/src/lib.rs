@@ -161,8 +161,7 @@ pub struct DcmParams<T> {
     /// 0, 1)` (the seed: 0.5, i.e. `1 − 2|1 − |a||`).
     pub accel_band: T,
     /// Time constant (s) of a low-pass of the accelerometer in the estimated earth frame
-    /// (linear accelerations average out; the filtered vector is rotated with the corrections
-    /// so that it stays consistent with the DCM). The roll/pitch error is then
+    /// (linear accelerations average out). The roll/pitch error is then
     /// `ā_E·row₀ − ā_N·row₁` (= `Rᵀ(ā × z)`, the seed's `a × row₂` for an unfiltered `ā`).
     /// `0`: off (the seed).
     pub accel_lowpass: T,
@@ -232,7 +231,7 @@ impl<T: Real> DcmParams<T> {
             saturation_recovery: T::lit(2.0),
             bias_limit: T::lit(0.1),
             accel_band: T::lit(2.0),
-            accel_lowpass: T::lit(1.0),
+            accel_lowpass: T::lit(2.0),
             max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(0.1),
             mag_rejection: Some(MagRejection {
@@ -332,6 +331,14 @@ impl<T: Real> Coeffs<T> {
             }
         }
     }
+}
+
+/// Whether `v` is finite and not (nearly) zero, without a square root or division: the
+/// squared norm is finite and above `ε³` (as [`Vector3::try_normalize`] requires).
+#[inline]
+fn usable<T: Real>(v: Vector3<T>) -> bool {
+    let n2 = v.norm_squared();
+    v.is_finite() && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON
 }
 
 /// The learned magnetic reference (field norm and sine of the dip).
@@ -601,7 +608,7 @@ impl<T: Real> Dcm<T> {
     /// Returns the sample when it is to be used after propagation ([`YawSource::Horizontal`]).
     #[inline(never)]
     fn compass(&mut self, m: Vector3<T>, dt: T, flags: &mut UpdateFlags) -> Option<Vector3<T>> {
-        if !m.is_usable_direction() {
+        if !usable(m) {
             flags.insert(UpdateFlags::MAG_REJECTED);
             return None;
         }
@@ -658,11 +665,6 @@ impl<T: Real> Dcm<T> {
         } else {
             gyro
         };
-        if let (Some(ae), true) = (self.accel_earth, self.params.corrected) {
-            // The correction Ω_P rotates the estimated earth frame by R·Ω_P·dt: rotate ā with it.
-            let th = self.dcm * (self.omega_p * dt);
-            self.accel_earth = Some(ae + th.cross(ae));
-        }
         let v = w * dt;
         let r0 = self.dcm.row(0);
         let r1 = self.dcm.row(1);
@@ -831,7 +833,7 @@ impl<T: Real> Dcm<T> {
                 None
             }
         };
-        let accel = if accel.is_usable_direction() {
+        let accel = if usable(accel) {
             Some(accel * self.k.accel_scale).filter(|a| a.is_finite())
         } else {
             None
@@ -841,7 +843,7 @@ impl<T: Real> Dcm<T> {
         }
         if self.params.align_on_start && !self.aligned {
             if let Some(a) = accel {
-                self.align(a, mag.filter(|m| m.is_usable_direction()));
+                self.align(a, mag.filter(|m| usable(*m)));
             }
         }
         let mag = match mag {
