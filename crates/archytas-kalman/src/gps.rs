@@ -13,11 +13,11 @@
 //! alike, and checks the down error against d²/(2R) to 1 %. Within a few kilometres, well under the seed's ≈ 10 m
 //! GPS error.
 
-use nalgebra::{RealField, Vector2, Vector3};
+use nalgebra::{Matrix3, RealField, Vector2, Vector3};
 
-use crate::ca::{ca_transition, position_h, white_noise_jerk_q, Matrix6, Vector6};
+use crate::ca::{CaConfig, PositionFilter, Vector6};
 use crate::gate::{Confidence, Gate};
-use crate::linear::{KalmanError, KalmanFilter, UpdateInfo};
+use crate::linear::{CovarianceUpdate, KalmanError};
 
 /// WGS-84 semi-major axis a, m.
 pub const WGS84_A: f64 = 6_378_137.0;
@@ -164,7 +164,7 @@ pub struct GpsEstimate<T> {
 pub struct GpsSmoother<T: RealField + Copy> {
     config: GpsConfig<T>,
     origin: Option<GeodeticOrigin<T>>,
-    filter: KalmanFilter<T, 6>,
+    filter: PositionFilter<T>,
     last_t: Option<T>,
     rejects: u8,
 }
@@ -181,7 +181,14 @@ impl<T: RealField + Copy> GpsSmoother<T> {
         if !ok {
             return Err(KalmanError::InvalidParameter);
         }
-        let filter = KalmanFilter::new(Vector6::zeros(), Matrix6::zeros())?;
+        let [sv, sa] = config.initial_sigma;
+        let filter = PositionFilter::new(CaConfig {
+            dt: T::one(),
+            jerk_psd: config.jerk_psd,
+            position_sigma: config.position_sigma,
+            initial_sigma: [config.position_sigma, sv, sa],
+            covariance_update: CovarianceUpdate::Joseph,
+        })?;
         Ok(Self {
             config,
             origin: None,
@@ -204,7 +211,7 @@ impl<T: RealField + Copy> GpsSmoother<T> {
     }
 
     /// The filter (state `[n, e, vn, ve, an, ae]`).
-    pub fn filter(&self) -> &KalmanFilter<T, 6> {
+    pub fn filter(&self) -> &PositionFilter<T> {
         &self.filter
     }
 
@@ -223,7 +230,6 @@ impl<T: RealField + Copy> GpsSmoother<T> {
             .ok_or(KalmanError::NonFiniteInput)?;
         let z = Vector2::new(ned.x, ned.y);
         let sigma = self.config.position_sigma;
-        let r = nalgebra::Matrix2::identity() * (sigma * sigma);
         let dt = match self.last_t {
             Some(t0) => {
                 let dt = fix.t - t0;
@@ -242,24 +248,14 @@ impl<T: RealField + Copy> GpsSmoother<T> {
         let (nis, gated) = if restart {
             let [sv, sa] = self.config.initial_sigma;
             let x0 = Vector6::from([z.x, z.y, T::zero(), T::zero(), T::zero(), T::zero()]);
-            let p0 = Matrix6::from_diagonal(&Vector6::from([
-                sigma * sigma,
-                sigma * sigma,
-                sv * sv,
-                sv * sv,
-                sa * sa,
-                sa * sa,
-            ]));
-            next.set_estimate(x0, p0)?;
+            next.set_estimate(
+                x0,
+                Matrix3::from_diagonal(&Vector3::new(sigma * sigma, sv * sv, sa * sa)),
+            )?;
             (T::zero(), false)
         } else {
-            let dt = dt.unwrap_or_else(T::one);
-            next.predict(&ca_transition(dt), &white_noise_jerk_q(dt, self.config.jerk_psd))?;
-            let h = position_h();
-            let info: UpdateInfo<T, 6, 2> = match self.config.gate.and_then(|c| Gate::chi_square(2, c)) {
-                Some(g) => next.update_gated(&z, &h, &r, g)?,
-                None => next.update(&z, &h, &r)?,
-            };
+            next.predict_dt(dt.unwrap_or_else(T::one))?;
+            let info = next.update(z, self.config.gate.and_then(|c| Gate::chi_square(2, c)))?;
             (info.nis, info.gated)
         };
         self.filter = next;
@@ -267,13 +263,13 @@ impl<T: RealField + Copy> GpsSmoother<T> {
         self.last_t = Some(fix.t);
         self.rejects = if gated { self.rejects.saturating_add(1) } else { 0 };
         let x = self.filter.state();
-        let p = self.filter.covariance();
+        let p = self.filter.axis_covariance();
         Ok(GpsEstimate {
             t: fix.t,
             position: Vector2::new(x[0], x[1]),
             velocity: Vector2::new(x[2], x[3]),
-            position_sigma: Vector2::new(p[(0, 0)].sqrt(), p[(1, 1)].sqrt()),
-            velocity_sigma: Vector2::new(p[(2, 2)].sqrt(), p[(3, 3)].sqrt()),
+            position_sigma: Vector2::repeat(p[(0, 0)].sqrt()),
+            velocity_sigma: Vector2::repeat(p[(1, 1)].sqrt()),
             down: ned.z,
             nis,
             gated,
