@@ -292,6 +292,12 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
     }
 }
 
+impl<const TUNED: bool> Default for SeedDcm<TUNED> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl<const TUNED: bool> Estimator<f32> for SeedDcm<TUNED> {
     fn update(&mut self, gyro: Vector3<f32>, accel: Vector3<f32>, mag: Option<Vector3<f32>>, dt: f32) -> UpdateFlags {
         self.step(gyro.to_array(), accel.to_array(), mag.map(|m| m.to_array()), dt)

@@ -6,7 +6,10 @@ use archytas_math::{Estimator, Vector3};
 
 /// A deterministic motion: still, then rotations about each axis, noisy sensors, a magnetometer
 /// disturbance, plus a few bad samples.
-fn stream() -> Vec<(Vector3<f32>, Vector3<f32>, Option<Vector3<f32>>, f32)> {
+/// (gyro, accel, mag, dt).
+type Sample = (Vector3<f32>, Vector3<f32>, Option<Vector3<f32>>, f32);
+
+fn stream() -> Vec<Sample> {
     let mut out = Vec::new();
     let mut s = 12345u32;
     let mut noise = || {

@@ -61,7 +61,7 @@ impl Truth {
             .inverse_rotate(Vector3::new(0.0, 0.0, -archytas_math::STANDARD_GRAVITY));
         let mut b = Vector3::from_array(FIELD_NED);
         if (DISTURBANCE.0..DISTURBANCE.1).contains(&t) {
-            b = b + Vector3::new(0.0, 15.0, 0.0);
+            b += Vector3::new(0.0, 15.0, 0.0);
         }
         let m = self.q.inverse_rotate(b);
         (w.cast(), f.cast(), m.cast())

@@ -169,7 +169,7 @@ impl Sim {
                 ioctl(b'u', b'a', b'g', b'0'),
                 &mut flags as *mut u32 as *mut c_void,
             );
-            flags &= !(ffi::AVR_UART_FLAG_STDIO as u32);
+            flags &= !ffi::AVR_UART_FLAG_STDIO;
             ffi::avr_ioctl(
                 avr,
                 ioctl(b'u', b'a', b's', b'0'),
