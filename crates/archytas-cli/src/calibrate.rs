@@ -74,6 +74,31 @@ pub fn fit_mag(rows: &[Row]) -> Result<MagFit, CalibError> {
     })
 }
 
+/// [`fit_mag`], then up to three refits on the rows whose corrected field strength is within
+/// three residuals (at least 1 µT) of the fitted one: a magnet near the board for part of the log
+/// no longer drags the fit. Host only (needs the rows twice).
+pub fn fit_mag_robust(rows: &[Row]) -> Result<MagFit, CalibError> {
+    let mut fit = fit_mag(rows)?;
+    for _ in 0..3 {
+        let gate = 3.0 * fit.residual_rms.max(1.0 / 3.0);
+        let mut acc = MagAccumulator::new();
+        for r in rows {
+            let u = Vector3::from(r.mag);
+            if (fit.calibration.apply(u).norm() - fit.field_strength).abs() <= gate {
+                acc.push(u);
+            }
+        }
+        match acc.fit_with(&FitOptions {
+            field_range: Some(EARTH_FIELD_UT),
+            ..FitOptions::default()
+        }) {
+            Ok(f) if f.samples < fit.samples || f.calibration != fit.calibration => fit = f,
+            _ => break,
+        }
+    }
+    Ok(fit)
+}
+
 /// Fits everything the log allows.
 pub fn calibrate(log: &Log, args: &CalibrateArgs) -> Calibration {
     let dt = log.dt(0);

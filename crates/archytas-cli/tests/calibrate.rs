@@ -182,3 +182,30 @@ fn a_log_turned_about_one_axis_reports_which_way_to_turn() {
     let p: CalibrationProfile<f64> = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(p.mag.source, CalibrationSource::Identity);
 }
+
+#[test]
+fn robust_fit_ignores_a_magnet_near_the_board_for_part_of_the_log() {
+    let log = read_log(&fixture()).unwrap();
+    let n = log.rows.len();
+    // The reference: the fit of the rows the magnet leaves alone.
+    let base = fit_mag(&log.rows[..n - n / 10]).unwrap();
+    // A magnet adds (30, −25, 20) µT on the last 10 % of the rows.
+    let mut rows = log.rows.clone();
+    for r in &mut rows[n - n / 10..] {
+        r.mag = (Vector3::from(r.mag) + Vector3::new(30.0, -25.0, 20.0)).to_array();
+    }
+    let plain = archytas_cli::calibrate::fit_mag(&rows);
+    let robust = archytas_cli::calibrate::fit_mag_robust(&rows).unwrap();
+    let err = |f: &archytas_calib::MagFit| (f.calibration.offset - base.calibration.offset).norm();
+    // Measured: plain 7.1 µT off, robust 1.3 µT (it keeps ~350 disturbed samples where the shifted
+    // sphere crosses the true one; the excerpt's partial coverage makes the sphere sensitive).
+    let plain = plain.unwrap();
+    assert!(err(&robust) < 1.5, "robust |Δb| = {}", err(&robust));
+    assert!(
+        err(&plain) > 4.0 * err(&robust),
+        "plain {} vs robust {}",
+        err(&plain),
+        err(&robust)
+    );
+    assert!(robust.samples < n as u32 - 1000, "{}", robust.samples);
+}
