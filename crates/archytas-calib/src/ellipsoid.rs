@@ -64,7 +64,9 @@ pub struct FitOptions {
     /// board turned about one axis only stays at the noise level, ≈ (σ/R)²).
     pub min_ratio_sphere: f64,
     /// Smallest accepted [`MagFit::eigen_gap`] of an ellipsoid (default 10): below it a second
-    /// quadric fits almost as well and the soft iron is not trusted (sphere fallback).
+    /// quadric fits almost as well and the soft iron is not trusted (sphere fallback). On BROAD,
+    /// whole trials give 28–127; a 17 k-row excerpt gave 2.1 and a 2:1 "soft iron" on a sensor
+    /// that is already calibrated.
     pub min_eigen_gap: f64,
     /// The plausible field strength `(min, max)` in input units, if known (e.g. 20–70 µT for the
     /// Earth's field): a fit outside fails with [`CalibError::FieldStrengthImplausible`]. A board
