@@ -54,3 +54,39 @@ impl<T: RealField + Copy> Gate<T> {
         nis <= self.bound
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_matches_closed_forms() {
+        // 2 dof: the chi-square CDF is 1 − e^{−x/2}, so the p-quantile is −2 ln(1 − p).
+        assert!((CHI_SQUARE_95[1] - (-2.0 * libm::log(0.05))).abs() < 1e-6);
+        assert!((CHI_SQUARE_99[1] - (-2.0 * libm::log(0.01))).abs() < 1e-6);
+        // 1 dof: the square of the two-sided normal quantile (1.959964, 2.575829).
+        assert!((CHI_SQUARE_95[0] - 1.959_963_985 * 1.959_963_985).abs() < 1e-6);
+        assert!((CHI_SQUARE_99[0] - 2.575_829_304 * 2.575_829_304).abs() < 1e-6);
+        // 4 dof: CDF 1 − e^{−x/2}(1 + x/2).
+        for (q, p) in [(CHI_SQUARE_95[3], 0.95), (CHI_SQUARE_99[3], 0.99)] {
+            let cdf = 1.0 - libm::exp(-q / 2.0) * (1.0 + q / 2.0);
+            assert!((cdf - p).abs() < 1e-7, "{q}: {cdf}");
+        }
+        // 6 dof: CDF 1 − e^{−x/2}(1 + x/2 + x²/8).
+        for (q, p) in [(CHI_SQUARE_95[5], 0.95), (CHI_SQUARE_99[5], 0.99)] {
+            let cdf = 1.0 - libm::exp(-q / 2.0) * (1.0 + q / 2.0 + q * q / 8.0);
+            assert!((cdf - p).abs() < 1e-7, "{q}: {cdf}");
+        }
+        assert!(CHI_SQUARE_95.windows(2).all(|w| w[0] < w[1]));
+        assert!(CHI_SQUARE_95.iter().zip(&CHI_SQUARE_99).all(|(a, b)| a < b));
+    }
+
+    #[test]
+    fn gate_lookup_and_acceptance() {
+        assert_eq!(chi_square_quantile(0, Confidence::P95), None);
+        assert_eq!(chi_square_quantile(7, Confidence::P99), None);
+        let g = Gate::<f32>::chi_square(2, Confidence::P95).unwrap();
+        assert!(g.accepts(5.99) && !g.accepts(6.0) && !g.accepts(f32::NAN));
+        assert!(Gate::new(0.0_f64).is_none() && Gate::new(f64::INFINITY).is_none() && Gate::new(-1.0_f64).is_none());
+    }
+}
