@@ -10,10 +10,13 @@
 //! - [`DcmParams::seed`] is the seed, exactly: `Matrix_update`, `Normalize`, `Drift_correction`
 //!   (with its gains in its own units), `Accel_adjust` (when a ground speed is given),
 //!   `Euler_angles`, and the tilt-compensated heading of §6.3 as yaw reference;
-//! - [`DcmParams::tuned`] adds what measured better on BROAD: initial alignment, gains as time
-//!   constants in seconds, the yaw error from the horizontal projection of the magnetometer,
-//!   a bounded integrator with anti-windup, magnetic-disturbance rejection and gyro-saturation
-//!   recovery.
+//! - [`DcmParams::tuned`] adds what measured better on BROAD (one parameter set for all 18
+//!   trials: 9D 2.21°, 6D inclination 0.73°, against 27.4° / 13.9° for the seed): an
+//!   earth-frame low-pass of the accelerometer (linear accelerations average out), a
+//!   second-order propagation step, initial alignment, gains as time constants in seconds, a
+//!   bounded integrator with anti-windup (its bias estimate in rad/s), magnetic-disturbance
+//!   rejection, the yaw error from the horizontal projection of the magnetometer, and
+//!   gyro-saturation recovery. The measurements are in `docs/seed-equations.md`.
 //!
 //! ## Frames, units and the seed's accelerometer convention
 //! The DCM maps body (FRD) to earth (NED): `v_ned = R · v_body`; row 2 is "down" in body
@@ -35,9 +38,10 @@
 //! Either is dropped after [`DcmParams::heading_hold`] seconds without a new sample.
 //!
 //! ## Cost
-//! The step is division- and transcendental-free except one `sqrt` for the accelerometer
-//! norm; a magnetometer sample adds one `sqrt` and one division (and one more `sqrt` with
-//! disturbance rejection). See `docs/seed-equations.md` for the operation counts.
+//! No trigonometry in the step (the seed's heading is computed without it too), no `f64` in
+//! the `f32` path; one `sqrt` for the accelerometer norm; a magnetometer sample adds one `sqrt`
+//! and one division (and one more `sqrt` with disturbance rejection). The step functions are
+//! `#[inline(never)]` (smaller AVR code). See `docs/seed-equations.md` for operation counts.
 
 #![no_std]
 #![deny(missing_docs)]
