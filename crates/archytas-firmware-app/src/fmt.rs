@@ -25,7 +25,7 @@ pub trait Sink {
 
 /// The decimal digit of `v` at power `p` (v < 10·p), removed from `v` (by subtraction: the AVR
 /// has no divider).
-#[inline(always)]
+#[inline(never)]
 fn digit(v: &mut u16, p: u16) -> u8 {
     let mut d = b'0';
     while *v >= p {
@@ -73,46 +73,33 @@ pub fn write_i16<S: Sink + ?Sized>(s: &mut S, v: i16) {
     put_u16(s, v.unsigned_abs(), 1, false);
 }
 
-/// `|x|·100` correctly rounded to an integer (ties to even), or `None` when it does not fit a
-/// `u32` (|x| ≥ 42 949 672.95) or `x` is not finite.
+/// `|x|·100` correctly rounded to an integer (ties to even), computed exactly from the bits, or
+/// `None` for |x| ≥ 2²³ (and ∞, NaN).
+#[inline(never)]
 pub fn hundredths(x: f32) -> Option<u32> {
     let bits = x.to_bits() & 0x7fff_ffff;
-    let exp = (bits >> 23) as i32;
-    if exp == 0xff {
+    let exp = bits >> 23;
+    if exp >= 150 {
         return None;
     }
-    let frac = bits & 0x007f_ffff;
-    // |x| = m · 2^e with m < 2^24.
-    let (m, e) = if exp == 0 {
-        (frac, -149)
-    } else {
-        (frac | 0x0080_0000, exp - 150)
-    };
-    if m == 0 {
+    if exp < 119 {
+        // |x| < 2⁻⁸: |x|·100 < 0.391 (subnormals included).
         return Some(0);
     }
-    let n = m * 100; // < 2^31: exact.
-    if e >= 0 {
-        // n << e fits a u32 iff n has at least e leading zeros.
-        return if (n.leading_zeros() as i32) >= e {
-            Some(n << e)
-        } else {
-            None
-        };
+    // |x| = m · 2^(exp − 150) with m < 2²⁴, so |x|·100 = n · 2^−s exactly, n < 2³¹, 1 ≤ s ≤ 31.
+    let mut n = ((bits & 0x007f_ffff) | 0x0080_0000) * 100;
+    let mut s = 150 - exp;
+    let (mut half, mut sticky) = (false, false);
+    while s > 0 {
+        sticky |= half;
+        half = n & 1 != 0;
+        n >>= 1;
+        s -= 1;
     }
-    let s = (-e) as u32;
-    if s >= 32 {
-        // n < 2^31 ≤ 2^(s−1): below one half.
-        return Some(0);
+    if half && (sticky || n & 1 != 0) {
+        n += 1;
     }
-    let q = n >> s;
-    let rem = n & ((1u32 << s) - 1);
-    let half = 1u32 << (s - 1);
-    if rem > half || (rem == half && q & 1 == 1) {
-        Some(q + 1)
-    } else {
-        Some(q)
-    }
+    Some(n)
 }
 
 /// Largest magnitude [`write_f32_2`] prints (655.35: hundredths fit 16 bits; angles in degrees
@@ -220,10 +207,13 @@ mod tests {
         assert_eq!(f2(1e10), "ovf");
         assert_eq!(f2(f32::MIN_POSITIVE / 8.0), "0.00");
         // The 32-bit core of the formatter is exact beyond the printed range.
-        assert_eq!(hundredths(42_949_672.0), Some(4_294_967_200));
-        assert_eq!(hundredths(16_777_216.0), Some(1_677_721_600));
-        assert_eq!(hundredths(1e10), None);
+        assert_eq!(hundredths(8_388_607.5), Some(838_860_750));
+        assert_eq!(hundredths(4_194_304.5), Some(419_430_450));
+        assert_eq!(hundredths(0.0039), Some(0));
+        assert_eq!(hundredths(0.005_000_001), Some(1));
+        assert_eq!(hundredths(8_388_608.0), None);
         assert_eq!(hundredths(f32::INFINITY), None);
+        assert_eq!(hundredths(f32::NAN), None);
     }
 
     #[test]

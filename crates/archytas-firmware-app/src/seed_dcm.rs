@@ -114,6 +114,7 @@ fn scaled(x: &V, a: f32) -> V {
     [x[0] * a, x[1] * a, x[2] * a]
 }
 
+#[inline(never)]
 fn finite(v: &V) -> bool {
     v.iter().all(|x| x.is_finite())
 }
