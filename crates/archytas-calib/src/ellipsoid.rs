@@ -276,9 +276,11 @@ impl MagAccumulator {
     /// the sphere fit. Use it while collecting, to tell the user which way to turn the board.
     pub fn coverage(&self, opts: &FitOptions) -> Result<Coverage, CalibError> {
         let nz = self.normalised()?;
-        let (c, r) = sphere(&nz)?;
-        let _ = c;
-        coverage(&nz.cov, &NMatrix3::identity(), r, opts)
+        match sphere(&nz) {
+            Ok((_, r)) => coverage(&nz.cov, &NMatrix3::identity(), r, opts),
+            // No sphere through the samples (e.g. exactly planar): relative to their own spread.
+            Err(_) => coverage(&nz.cov, &NMatrix3::identity(), 3f64.sqrt(), opts),
+        }
     }
 
     /// The fit with default [`FitOptions`].

@@ -233,6 +233,9 @@ fn degenerate_input_gives_typed_errors() {
         line.push(Vector3::new(i as f64, 2.0 * i as f64, 0.0));
     }
     assert!(matches!(line.fit(), Err(CalibError::InsufficientCoverage { .. })));
+    // Its coverage is reported too, along the line's normal plane.
+    let cov = line.coverage(&Default::default()).unwrap();
+    assert_eq!(cov.verdict, CoverageVerdict::Insufficient);
     // Six points on a sphere (fewer than the 9 unknowns of the ellipsoid): hard iron only.
     let mut six = MagAccumulator::new();
     for v in [
