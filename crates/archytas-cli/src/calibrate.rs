@@ -7,8 +7,8 @@
 
 use crate::log::{self, Log, Row};
 use archytas_calib::{
-    AccelFit, BiasEstimate, CalibError, CalibrationProfile, FitOptions, GyroBias, MagAccumulator, MagFit,
-    ResidualAccumulator, SixFace, StillnessConfig, StillnessDetector,
+    AccelFit, BiasEstimate, CalibError, CalibrationProfile, DownAxis, FitOptions, GyroBias, MagAccumulator, MagFit,
+    ResidualAccumulator, SixFace, StartupStatus, StillStartup, StillnessConfig, StillnessDetector,
 };
 use archytas_math::{Vector3, STANDARD_GRAVITY};
 use std::fmt::Write as _;
@@ -49,6 +49,9 @@ pub struct Calibration {
     pub still_windows: (usize, usize),
     /// Gyro bias from the still windows.
     pub gyro: Result<BiasEstimate, CalibError>,
+    /// The seed's start-up procedure for comparison (seed §5): 32 samples, taken only from still
+    /// windows of 16 samples, gravity removed on the axis pointing up (`DownAxis::Auto`).
+    pub seed_startup: StartupStatus<f64>,
     /// Magnetometer fit from every row.
     pub mag: Result<MagFit, CalibError>,
     /// Exact RMS and max of `|M(u − b)| − R` over the rows, µT (second pass).
@@ -132,6 +135,26 @@ pub fn calibrate(log: &Log, args: &CalibrateArgs) -> Calibration {
             }
         }
     }
+    let mut seed = StillStartup::new(
+        StillnessConfig { window: 16, ..cfg },
+        32,
+        log.rows.len() as u32,
+        args.gravity,
+        [1, 1, 1],
+        DownAxis::Auto,
+    );
+    for r in &log.rows {
+        if !matches!(
+            seed.push(Vector3::from(r.gyr), Vector3::from(r.acc)),
+            StartupStatus::Collecting
+        ) {
+            break;
+        }
+    }
+    let seed_startup = match seed.status() {
+        StartupStatus::Collecting => StartupStatus::Failed(CalibError::NeverStill),
+        s => s,
+    };
     let gyro_fit = if still == 0 {
         Err(CalibError::NeverStill)
     } else {
@@ -167,6 +190,7 @@ pub fn calibrate(log: &Log, args: &CalibrateArgs) -> Calibration {
         profile,
         still_windows: (still, total),
         gyro: gyro_fit,
+        seed_startup,
         mag,
         mag_residual,
         mag_norm_spread_raw: spread,
@@ -193,6 +217,21 @@ pub fn report(log: &Log, c: &Calibration) -> String {
         Err(e) => {
             let _ = writeln!(s, "gyro bias: not fitted: {e}");
         }
+    }
+    match &c.seed_startup {
+        StartupStatus::Done(o) => {
+            let _ = writeln!(
+                s,
+                "seed start-up (32 still samples): gyro offset {} rad/s, accel offset {} m/s² (gravity off axis {})",
+                v(o.gyro, 6),
+                v(o.accel, 4),
+                ["x", "y", "z"][o.down_axis.min(2)]
+            );
+        }
+        StartupStatus::Failed(e) => {
+            let _ = writeln!(s, "seed start-up: failed: {e}");
+        }
+        StartupStatus::Collecting => {}
     }
     match &c.mag {
         Ok(m) => {
