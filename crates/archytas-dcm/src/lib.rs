@@ -376,9 +376,9 @@ pub struct Dcm<T: Real> {
     error_rp: Vector3<T>,
     error_course: T,
     accel_weight: T,
-    /// Low-passed accelerometer in the estimated earth frame (internal units); `None` until
-    /// the first sample.
-    accel_earth: Option<Vector3<T>>,
+    /// Low-passed accelerometer in the estimated earth frame, north and east components (the
+    /// only ones the error uses; internal units); `None` until the first sample.
+    accel_earth: Option<(T, T)>,
     /// Held heading (cos h, sin h) for [`YawSource::Heading`].
     heading_cs: (T, T),
     /// Held course error for [`YawSource::Horizontal`].
@@ -742,13 +742,17 @@ impl<T: Real> Dcm<T> {
                 let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
                 let w = (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
                 let e = if self.k.inv_tau_lp > T::ZERO {
-                    let ae = self.dcm * a;
-                    let lp = match self.accel_earth {
-                        Some(prev) => prev + (ae - prev) * (dt * self.k.inv_tau_lp).min(T::ONE),
-                        None => ae,
+                    let (r0, r1) = (self.dcm.row(0), self.dcm.row(1));
+                    let (an, ae) = (r0.dot(a), r1.dot(a));
+                    let (ln, le) = match self.accel_earth {
+                        Some((pn, pe)) => {
+                            let k = (dt * self.k.inv_tau_lp).min(T::ONE);
+                            (pn + (an - pn) * k, pe + (ae - pe) * k)
+                        }
+                        None => (an, ae),
                     };
-                    self.accel_earth = Some(lp);
-                    self.dcm.row(0) * lp.y - self.dcm.row(1) * lp.x
+                    self.accel_earth = Some((ln, le));
+                    r0 * le - r1 * ln
                 } else {
                     a.cross(row2)
                 };
