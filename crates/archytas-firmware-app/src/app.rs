@@ -16,7 +16,7 @@ use crate::fmt::{write_f32_2, write_i16, write_u16, Sink};
 use crate::imu;
 use crate::profile::{MagProfile, ProfileError, Storage};
 use crate::pstr;
-use archytas_math::{Estimator, Vector3};
+use archytas_math::{Estimator, EulerAngles, Vector3};
 use embedded_hal::i2c::I2c;
 
 /// A free-running microsecond clock (wraps at 2³²).
@@ -118,8 +118,7 @@ pub struct App<F> {
     raw: [i16; 9],
     offset: [i16; 6],
     last_us: u32,
-    dt_us: u32,
-    ang: [f32; 3],
+    dt_us: u16,
     counter: u8,
     modes: u8,
     calibrating: bool,
@@ -137,7 +136,6 @@ impl<F: Estimator<f32>> App<F> {
             offset: [0; 6],
             last_us: 0,
             dt_us: 0,
-            ang: [0.0; 3],
             counter: 0,
             modes: 0,
             calibrating: false,
@@ -261,7 +259,7 @@ impl<F: Estimator<f32>> App<F> {
         }
         b.probe.mark(marks::LOOP_START);
         self.last_us = now;
-        self.dt_us = elapsed;
+        self.dt_us = elapsed.min(0xFFFF) as u16;
         let mut st = if elapsed > 2 * PERIOD_US { status::OVERRUN } else { 0 };
         self.counter += 1;
         let mut mag = None;
@@ -289,9 +287,12 @@ impl<F: Estimator<f32>> App<F> {
             if flags.any_rejected() {
                 st |= status::REJECTED;
             }
-            self.ang = [e.roll, e.pitch, e.yaw];
+            self.print(&mut b.serial, &e, st);
+        } else {
+            // No new sample: the last attitude again.
+            let e = self.filter.euler();
+            self.print(&mut b.serial, &e, st);
         }
-        self.print(&mut b.serial, st);
         b.probe.mark(marks::LOOP_END);
         self.commands(b);
         true
@@ -358,9 +359,9 @@ impl<F: Estimator<f32>> App<F> {
     }
 
     #[inline(never)]
-    fn print<S: Sink>(&self, s: &mut S, st: u8) {
+    fn print<S: Sink>(&self, s: &mut S, e: &EulerAngles<f32>, st: u8) {
         s.write_pstr(pstr!(b"!ANG:"));
-        for (i, a) in self.ang.iter().enumerate() {
+        for (i, a) in [e.roll, e.pitch, e.yaw].iter().enumerate() {
             if i > 0 {
                 s.write_byte(b',');
             }
@@ -370,7 +371,7 @@ impl<F: Estimator<f32>> App<F> {
             s.write_pstr(pstr!(b",AN:"));
             write_list(s, &self.raw);
             s.write_pstr(pstr!(b",DT:"));
-            write_u16(s, self.dt_us.min(0xFFFF) as u16);
+            write_u16(s, self.dt_us);
         }
         if self.modes & MODE_DCM != 0 {
             s.write_pstr(pstr!(b",DCM:"));

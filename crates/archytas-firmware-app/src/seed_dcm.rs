@@ -199,9 +199,9 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
     fn normalize(&mut self) -> UpdateFlags {
         let err = -dot(&self.r[0], &self.r[1]) * 0.5;
         let r0 = self.r[0];
-        let r1 = self.r[1];
-        axpy(&mut self.r[0], err, &r1);
-        axpy(&mut self.r[1], err, &r0);
+        let [row0, row1, _] = &mut self.r;
+        axpy(row0, err, row1);
+        axpy(row1, err, &r0);
         self.r[2] = cross(&self.r[0], &self.r[1]);
         for row in self.r.iter_mut() {
             let k = 0.5 * (3.0 - dot(row, row));
@@ -212,7 +212,7 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
         if self.r.iter().all(finite) {
             UpdateFlags::NONE
         } else {
-            *self = Self::new();
+            self.reset_state();
             UpdateFlags::STATE_RECOVERED
         }
     }
@@ -293,6 +293,22 @@ impl<const TUNED: bool> SeedDcm<TUNED> {
     }
 }
 
+impl<const TUNED: bool> SeedDcm<TUNED> {
+    /// Level, heading north, integrator cleared (in place: no temporary on the AVR's stack).
+    #[inline(never)]
+    fn reset_state(&mut self) {
+        for (i, row) in self.r.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        self.omega_i = [0.0; 3];
+        self.omega_p = [0.0; 3];
+        self.heading = (1.0, 0.0);
+        self.has_heading = false;
+    }
+}
+
 impl<const TUNED: bool> Default for SeedDcm<TUNED> {
     fn default() -> Self {
         Self::new()
@@ -314,6 +330,6 @@ impl<const TUNED: bool> Estimator<f32> for SeedDcm<TUNED> {
         EulerAngles::from_rotation_matrix(&self.dcm())
     }
     fn reset(&mut self) {
-        *self = Self::new();
+        self.reset_state();
     }
 }

@@ -368,6 +368,7 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
         v.sort();
         let dump: String = v.iter().map(|(pc, n)| format!("{pc:x} {n}\n")).collect();
         let _ = std::fs::write(format!("/tmp/profile-{}.txt", mcu.name()), dump);
+        let _ = std::fs::write(format!("/tmp/stack-{}.bin", mcu.name()), &sim.peak_stack_dump);
     }
     let out = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../archytas-firmware/target")

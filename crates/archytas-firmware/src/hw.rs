@@ -100,8 +100,8 @@ impl Storage for Eeprom {
 
 // ---------------------------------------------------------------- USART with TX ring
 
-const TX_LEN: usize = 64; // power of two
-const RX_LEN: usize = 8; // power of two
+const TX_LEN: usize = 32; // power of two: holds a whole `!ANG:` line (≤ 31 bytes) without waiting
+const RX_LEN: usize = 4; // power of two
 
 struct Rings {
     tx: [u8; TX_LEN],

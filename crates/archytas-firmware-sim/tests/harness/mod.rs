@@ -87,10 +87,13 @@ pub struct Sim {
     pub s: Box<Shared>,
     /// Lowest stack pointer seen.
     pub min_sp: u16,
+    last_sp: u16,
     /// Program counter (byte address) when the lowest SP was seen.
     pub min_sp_pc: u32,
     /// Instructions executed per PC inside the filter step (marker 3 → 4), when enabled.
     pub profile: Option<std::collections::HashMap<u32, u64>>,
+    /// The stack bytes at the peak (with `profile`).
+    pub peak_stack_dump: Vec<u8>,
     _fw: Box<ffi::elf_firmware_t>,
 }
 
@@ -199,8 +202,10 @@ impl Sim {
                 uart_in_irq,
                 s,
                 min_sp: u16::MAX,
+                last_sp: 0,
                 min_sp_pc: 0,
                 profile: std::env::var_os("ARCHYTAS_FW_PROFILE").map(|_| Default::default()),
+                peak_stack_dump: Vec::new(),
                 _fw: fw,
             }
         }
@@ -245,10 +250,21 @@ impl Sim {
             }
             let data = unsafe { (*self.avr).data };
             let sp = unsafe { u16::from_le_bytes([*data.add(0x5D), *data.add(0x5E)]) };
+            // A frame set-up writes SPH, then SREG, then SPL (interrupts off): in between, SP reads
+            // new-high/old-low, up to 255 bytes off. Skip such readings (high byte changed, low
+            // byte not) against the last accepted value.
+            let glitch = (sp >> 8) != (self.last_sp >> 8) && (sp & 0xFF) == (self.last_sp & 0xFF);
             // Ignore the reset value before the runtime sets SP.
-            if sp > 0x100 && sp < self.min_sp {
-                self.min_sp = sp;
-                self.min_sp_pc = unsafe { (*self.avr).pc };
+            if !glitch && sp > 0x100 {
+                self.last_sp = sp;
+                if sp < self.min_sp {
+                    self.min_sp = sp;
+                    self.min_sp_pc = unsafe { (*self.avr).pc };
+                    if self.profile.is_some() {
+                        let top = self.mcu.ramend() as usize;
+                        self.peak_stack_dump = (sp as usize + 1..=top).map(|a| unsafe { *data.add(a) }).collect();
+                    }
+                }
             }
             if self.s.xon {
                 if let Some(b) = self.s.uart_in.pop_front() {
