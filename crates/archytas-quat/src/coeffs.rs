@@ -100,7 +100,11 @@ pub struct Coefficients<T> {
     pub acc_lp_rest: LowPass2Coeffs<T>,
     /// Bias-estimator low-pass of `R` and `R b̂` (same time constant as the accelerometer).
     pub rest_ref_gain: T,
-    /// Bias process variance added per block, (rad/s)².
+    /// Blocks per bias Kalman update (≥ 1).
+    pub bias_blocks: u32,
+    /// Nominal duration of a bias update interval (s).
+    pub bias_dt: T,
+    /// Bias process variance added per bias update, (rad/s)².
     pub bias_v: T,
     /// Bias variance cap (initial variance), (rad/s)².
     pub bias_p0: T,
@@ -112,6 +116,14 @@ pub struct Coefficients<T> {
     pub bias_vertical_w: T,
     /// Squared rest thresholds: gyro (rad/s)², accelerometer (m/s²)².
     pub rest_th_sq: (T, T),
+    /// Heading gain per block (`tau_mag`), and at rest (`tau_mag_rest`).
+    pub mag_gain: T,
+    /// See `mag_gain`.
+    pub mag_rest_gain: T,
+    /// Gain per block of the current norm/dip low-pass and of the reference adaptation.
+    pub mag_current_gain: T,
+    /// See `mag_current_gain`.
+    pub mag_ref_gain: T,
     /// Start-up length in blocks.
     pub startup_blocks: u32,
 }
@@ -131,8 +143,15 @@ impl<T: Real> Coefficients<T> {
         } else {
             p.tau_acc
         };
-        let bias_v = p.bias_random_walk.squared() * block_dt;
-        let bias_motion_w = p.motion_bias_noise.squared() / block_dt;
+        let bias_ratio = if p.bias_period > block_dt {
+            p.bias_period / block_dt
+        } else {
+            T::ONE
+        };
+        let bias_blocks = (bias_ratio + T::HALF).floor().to_f64().clamp(1.0, 10_000.0) as u32;
+        let bias_dt = block_dt * T::lit(bias_blocks as f64);
+        let bias_v = p.bias_random_walk.squared() * bias_dt;
+        let bias_motion_w = p.motion_bias_noise.squared() / bias_dt;
         let startup = (p.startup_time / block_dt).max(T::ZERO).min(T::lit(1e9)).to_f64() as u32;
         Self {
             dt,
@@ -141,12 +160,18 @@ impl<T: Real> Coefficients<T> {
             acc_lp: LowPass2Coeffs::new(p.tau_acc, block_dt),
             acc_lp_rest: LowPass2Coeffs::new(tau_rest, block_dt),
             rest_ref_gain: first_order_gain(block_dt, p.rest_filter_tau),
+            bias_blocks,
+            bias_dt,
             bias_v,
             bias_p0: p.bias_sigma_init.squared(),
-            bias_rest_w: p.rest_gyro_noise.squared() / block_dt,
+            bias_rest_w: p.rest_gyro_noise.squared() / bias_dt,
             bias_motion_w,
             bias_vertical_w: bias_motion_w / p.vertical_bias_forgetting.max(T::lit(1e-12)),
             rest_th_sq: (p.rest_gyro_th.squared(), p.rest_acc_th.squared()),
+            mag_gain: first_order_gain(block_dt, p.tau_mag),
+            mag_rest_gain: first_order_gain(block_dt, p.tau_mag_rest),
+            mag_current_gain: first_order_gain(block_dt, p.mag_current_tau),
+            mag_ref_gain: first_order_gain(block_dt, p.mag_ref_tau),
             startup_blocks: startup,
         }
     }

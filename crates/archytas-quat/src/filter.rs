@@ -5,7 +5,7 @@ use crate::bias::BiasEstimator;
 use crate::coeffs::{first_order_gain, Coefficients, LowPass2Coeffs};
 use crate::params::{Params, Propagation};
 use archytas_math::{
-    clamp_gyro, dt_is_valid, wrap_pi, Estimator, Matrix3, Quaternion, Real, UnitQuaternion, UpdateFlags, Vector3,
+    clamp_gyro, dt_is_valid, Estimator, Matrix3, Quaternion, Real, UnitQuaternion, UpdateFlags, Vector3,
 };
 
 /// State of a 2nd-order low-pass on one vector (value `y`, scaled velocity `v = τ ẏ`).
@@ -61,8 +61,8 @@ pub struct State<T> {
     pub q_gyro: Quaternion<T>,
     /// Inclination correction, S → 6D earth frame (vertical correct, heading arbitrary).
     pub q_incl: UnitQuaternion<T>,
-    /// Heading offset δ (rad) about the NED down axis, 6D earth → NED.
-    pub delta: T,
+    /// Heading correction `R_z(δ)` about the NED down axis, 6D earth → NED.
+    pub q_head: UnitQuaternion<T>,
     /// Cached `R_z(δ) ⊗ q_incl`.
     pub q_corr: UnitQuaternion<T>,
     /// Accelerometer low-pass in S.
@@ -73,6 +73,17 @@ pub struct State<T> {
     pub rb_lp: LowPassVec<T>,
     /// Gyro bias estimator.
     pub bias: BiasEstimator<T>,
+    /// Bias measurements accumulated since the last Kalman update: blocks, rest gyro sum
+    /// (rad/s) and count, inclination correction angle sum (rad) and its duration (s).
+    pub bias_blocks: u32,
+    /// See `bias_blocks`.
+    pub bias_rest_sum: Vector3<T>,
+    /// See `bias_blocks`.
+    pub bias_rest_n: u32,
+    /// See `bias_blocks`.
+    pub bias_corr_sum: Vector3<T>,
+    /// See `bias_blocks`.
+    pub bias_corr_time: T,
     /// Number of correction blocks done since reset (start-up).
     pub blocks: u32,
     /// Rest detection references (low-passed gyro, rad/s, and accelerometer, m/s²).
@@ -85,11 +96,11 @@ pub struct State<T> {
     pub rest: bool,
     /// Magnetic disturbance detection.
     pub mag: MagState<T>,
-    /// Latest magnetometer direction rotated into S, awaiting the next correction.
-    pub mag_s: Vector3<T>,
-    /// Its field norm.
-    pub mag_s_norm: T,
-    /// Whether `mag_s` is new.
+    /// Latest magnetometer sample (body frame), awaiting the next correction.
+    pub mag_body: Vector3<T>,
+    /// The strapdown attitude when it arrived (to bring it into S).
+    pub mag_q: UnitQuaternion<T>,
+    /// Whether `mag_body` is new.
     pub mag_fresh: bool,
     /// Time (s) since the last heading correction.
     pub mag_period: T,
@@ -117,20 +128,25 @@ impl<T: Real> State<T> {
         Self {
             q_gyro: Quaternion::identity(),
             q_incl: UnitQuaternion::identity(),
-            delta: T::ZERO,
+            q_head: UnitQuaternion::identity(),
             q_corr: UnitQuaternion::identity(),
             acc_lp: LowPassVec::default(),
             r_lp: [LowPassVec::default(); 3],
             rb_lp: LowPassVec::default(),
             bias: BiasEstimator::new(p0),
+            bias_blocks: 0,
+            bias_rest_sum: Vector3::zeros(),
+            bias_rest_n: 0,
+            bias_corr_sum: Vector3::zeros(),
+            bias_corr_time: T::ZERO,
             blocks: 0,
             rest_gyro_ref: Vector3::zeros(),
             rest_acc_ref: Vector3::zeros(),
             rest_time: T::ZERO,
             rest: false,
             mag: MagState::default(),
-            mag_s: Vector3::zeros(),
-            mag_s_norm: T::ZERO,
+            mag_body: Vector3::zeros(),
+            mag_q: UnitQuaternion::identity(),
             mag_fresh: false,
             mag_period: T::ZERO,
             blk_n: 0,
@@ -211,11 +227,76 @@ fn exp_map<T: Real>(theta: Vector3<T>) -> Quaternion<T> {
     Quaternion::new(c, theta.x * s, theta.y * s, theta.z * s)
 }
 
-/// Rotation about the NED down axis by `delta` (rad).
+/// `atan2(y, x)` without libm: octant reduction and an odd 11th-order minimax polynomial for
+/// `atan` on [0, 1]. Absolute error below 2e-5 rad (0.001°), ample for a heading correction
+/// that is low-passed over seconds and for a disturbance threshold. `(0, 0)` gives 0.
 #[inline]
-fn yaw_quat<T: Real>(delta: T) -> UnitQuaternion<T> {
-    let h = delta * T::HALF;
-    UnitQuaternion::new_unchecked(Quaternion::new(h.cos(), T::ZERO, T::ZERO, h.sin()))
+pub(crate) fn atan2_fast<T: Real>(y: T, x: T) -> T {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = if ax < ay { (ax, ay) } else { (ay, ax) };
+    if !(hi > T::ZERO) {
+        return T::ZERO;
+    }
+    let a = lo / hi;
+    let s = a * a;
+    let mut r = a
+        * (T::lit(0.999_977_26)
+            + s * (T::lit(-0.332_623_47)
+                + s * (T::lit(0.193_543_46)
+                    + s * (T::lit(-0.116_432_87) + s * (T::lit(0.052_653_32) + s * T::lit(-0.011_721_20))))));
+    if ay > ax {
+        r = T::FRAC_PI_2 - r;
+    }
+    if x < T::ZERO {
+        r = T::PI - r;
+    }
+    if y < T::ZERO {
+        -r
+    } else {
+        r
+    }
+}
+
+/// `q_head` turned by `step` (rad) about the NED down axis: exact for large steps, a
+/// first-order step renormalised (error O(step³)) for small ones.
+#[inline]
+fn turn_heading<T: Real>(q: &UnitQuaternion<T>, step: T) -> UnitQuaternion<T> {
+    let h = step * T::HALF;
+    let d = if h.abs() < T::lit(0.01) {
+        // cos h ≈ 1 − h²/2, sin h ≈ h − h³/6: error below 1e-11.
+        Quaternion::new(
+            T::ONE - h * h * T::HALF,
+            T::ZERO,
+            T::ZERO,
+            h * (T::ONE - h * h / T::lit(6.0)),
+        )
+    } else {
+        Quaternion::new(h.cos(), T::ZERO, T::ZERO, h.sin())
+    };
+    renormalized(d * q.quaternion()).unwrap_or(*q)
+}
+
+/// A product of unit quaternions brought back to unit norm by one Newton step (no square root;
+/// exact to rounding when `|q|` is within 1e-3 of 1), or by a full normalisation otherwise.
+#[inline]
+fn renormalized<T: Real>(q: Quaternion<T>) -> Option<UnitQuaternion<T>> {
+    let n2 = q.norm_squared();
+    if (n2 - T::ONE).abs() < T::lit(1e-3) {
+        Some(UnitQuaternion::new_unchecked(q.scale((T::lit(3.0) - n2) * T::HALF)))
+    } else {
+        UnitQuaternion::try_new(q)
+    }
+}
+
+/// The gain of a first-order filter for `period`: the precomputed one when `period` is the
+/// nominal block duration, else computed.
+#[inline]
+fn block_gain<T: Real>(period: T, nominal: T, precomputed: T, tau: T) -> T {
+    if (period - nominal).abs() <= nominal * T::lit(1e-3) {
+        precomputed
+    } else {
+        first_order_gain(period, tau)
+    }
 }
 
 /// The rotation matrix of a unit quaternion as three row vectors.
@@ -298,7 +379,7 @@ impl<T: Real> QuatAhrs<T> {
             bias_sigma: s.bias.sigma(),
             acc_correction_deg: s.last_acc_corr.angle().to_degrees(),
             mag_correction_deg: s.last_mag_corr.to_degrees(),
-            heading_offset_deg: s.delta.to_degrees(),
+            heading_offset_deg: (T::TWO * s.q_head.quaternion().z.atan2(s.q_head.quaternion().w)).to_degrees(),
             mag_norm: s.mag.norm,
             mag_dip_deg: s.mag.dip.to_degrees(),
             mag_ref_norm: s.mag.ref_norm,
@@ -412,19 +493,10 @@ impl<T: Real> QuatAhrs<T> {
         if !mag.is_usable_direction() {
             return UpdateFlags::MAG_REJECTED;
         }
-        // Scale by the largest component first so that the norm cannot overflow.
-        let scale = mag.amax();
-        let dir = mag / scale;
-        let n = dir.norm();
-        let norm = n * scale;
-        if !norm.is_finite() || !(norm > T::ZERO) {
-            return UpdateFlags::MAG_REJECTED;
-        }
-        let dir = dir / n;
-        let q = self.gyro_unit();
+        // Only a copy here; normalisation and rotation run once per correction block.
+        self.state.mag_q = self.gyro_unit();
         let s = &mut self.state;
-        s.mag_s = q.rotate(dir);
-        s.mag_s_norm = norm;
+        s.mag_body = mag;
         s.mag_fresh = true;
         UpdateFlags::NONE
     }
@@ -496,7 +568,7 @@ impl<T: Real> QuatAhrs<T> {
                     Quaternion::new(T::ZERO, T::ONE, T::ZERO, T::ZERO)
                 };
                 if let Some(dq) = UnitQuaternion::try_new(dq) {
-                    if let Some(q) = UnitQuaternion::try_new((dq * s.q_incl).quaternion()) {
+                    if let Some(q) = renormalized((dq * s.q_incl).quaternion()) {
                         s.q_incl = q;
                         s.last_acc_corr = dq;
                         s.last_acc_used = true;
@@ -510,7 +582,6 @@ impl<T: Real> QuatAhrs<T> {
 
         // Bias estimation.
         if p.rest_bias || p.motion_bias {
-            s.bias.predict(k.bias_v, k.bias_p0);
             let q6 = s.q_incl * q_gyro;
             let r = rows(&q6);
             let rb = Vector3::new(r[0].dot(s.bias.bias), r[1].dot(s.bias.bias), r[2].dot(s.bias.bias));
@@ -527,30 +598,64 @@ impl<T: Real> QuatAhrs<T> {
                 }
                 s.rb_lp.step(rb, &k.acc_lp);
             }
+            // Measurements are accumulated over `bias_blocks` blocks, then one Kalman update.
             if s.rest && p.rest_bias && s.gyro_n > 0 {
-                s.bias.update_direct(gyro_mean, k.bias_rest_w, bias_max);
+                s.bias_rest_sum += gyro_mean;
+                s.bias_rest_n += 1;
             } else if p.motion_bias && !startup {
                 if let Some(c) = corr_rate {
+                    s.bias_corr_sum += c * block_time;
+                    s.bias_corr_time += block_time;
+                }
+            }
+            s.bias_blocks += 1;
+            if s.bias_blocks >= k.bias_blocks {
+                s.bias.predict(k.bias_v, k.bias_p0);
+                if s.rest && s.bias_rest_n > 0 {
+                    let n = T::lit(s.bias_rest_n as f64);
+                    let w = k.bias_rest_w * T::lit(k.bias_blocks as f64) / n;
+                    s.bias.update_direct(s.bias_rest_sum / n, w, bias_max);
+                } else if s.bias_corr_time > T::ZERO {
+                    let c = s.bias_corr_sum / s.bias_corr_time;
+                    let scale = k.bias_dt / s.bias_corr_time;
                     let h = Matrix3::from_rows(s.r_lp[0].y, s.r_lp[1].y, s.r_lp[2].y);
                     let hb = h * s.bias.bias;
                     let e = Vector3::new(s.rb_lp.y.x - c.x - hb.x, s.rb_lp.y.y - c.y - hb.y, -hb.z);
-                    let w = Vector3::new(k.bias_motion_w, k.bias_motion_w, k.bias_vertical_w);
+                    let w = Vector3::new(k.bias_motion_w, k.bias_motion_w, k.bias_vertical_w) * scale;
                     s.bias.update(&h, e, w, bias_max);
                 }
+                s.bias_blocks = 0;
+                s.bias_rest_n = 0;
+                s.bias_rest_sum = Vector3::zeros();
+                s.bias_corr_sum = Vector3::zeros();
+                s.bias_corr_time = T::ZERO;
             }
         }
 
         // Heading correction from the magnetometer.
         s.mag_period += block_time;
         s.last_mag_used = false;
+        // Scale by the largest component first so that the norm cannot overflow.
+        let (mut dir, mut norm) = (Vector3::zeros(), T::ZERO);
+        if s.mag_fresh {
+            let scale = s.mag_body.amax();
+            dir = s.mag_body / scale;
+            let n = dir.norm();
+            norm = n * scale;
+            dir = dir / n;
+            if !(norm.is_finite() && norm > T::ZERO && dir.is_finite()) {
+                s.mag_fresh = false;
+                s.pending.insert(UpdateFlags::MAG_REJECTED);
+            }
+        }
         s.mag_processed = s.mag_fresh;
         if s.mag_fresh {
             s.mag_fresh = false;
             let period = s.mag_period;
             s.mag_period = T::ZERO;
-            let m6 = s.q_incl.rotate(s.mag_s);
-            let norm = s.mag_s_norm;
-            let dip = m6.z.asin_clamped();
+            // Unit field direction in the 6D earth frame; dip positive down.
+            let m6 = (s.q_incl * s.mag_q).rotate(dir);
+            let dip = atan2_fast(m6.z, (m6.x * m6.x + m6.y * m6.y).sqrt());
             let m = &mut s.mag;
             let learning = m.count < k.startup_blocks.max(1);
             m.count = m.count.saturating_add(1);
@@ -559,11 +664,20 @@ impl<T: Real> QuatAhrs<T> {
                 m.norm = norm;
                 m.dip = dip;
             } else {
-                let g = first_order_gain(period, p.mag_current_tau);
+                let g = block_gain(period, k.block_dt, k.mag_current_gain, p.mag_current_tau);
                 m.norm = m.norm + (norm - m.norm) * g;
                 m.dip = m.dip + (dip - m.dip) * g;
             }
-            let mut gain = first_order_gain(period, p.tau_mag);
+            let tau_mag = if s.rest && p.tau_mag_rest > T::ZERO {
+                p.tau_mag_rest
+            } else {
+                p.tau_mag
+            };
+            let mut gain = if s.rest && p.tau_mag_rest > T::ZERO {
+                block_gain(period, k.block_dt, k.mag_rest_gain, tau_mag)
+            } else {
+                block_gain(period, k.block_dt, k.mag_gain, tau_mag)
+            };
             if p.mag_rejection {
                 if learning {
                     // The reference is the mean field of the start-up phase.
@@ -573,7 +687,7 @@ impl<T: Real> QuatAhrs<T> {
                     m.cand_dip = m.ref_dip;
                     m.disturbed = false;
                 } else {
-                    let ref_gain = first_order_gain(period, p.mag_ref_tau);
+                    let ref_gain = block_gain(period, k.block_dt, k.mag_ref_gain, p.mag_ref_tau);
                     let near = |n: T, d: T| (m.norm - n).abs() < p.mag_norm_th * n && (m.dip - d).abs() < p.mag_dip_th;
                     if near(m.ref_norm, m.ref_dip) {
                         m.undisturbed_time += period;
@@ -628,15 +742,21 @@ impl<T: Real> QuatAhrs<T> {
                 gain = gain.max(T::ONE / cnt);
             }
             if m6.x != T::ZERO || m6.y != T::ZERO {
-                let err = wrap_pi(-(m6.y.atan2(m6.x)) - s.delta);
+                // Horizontal field after the current heading correction; it should point north.
+                let h = s.q_head.quaternion();
+                let (c, sn) = (h.w * h.w - h.z * h.z, T::TWO * h.w * h.z);
+                let (mx, my) = (c * m6.x - sn * m6.y, sn * m6.x + c * m6.y);
+                let err = -atan2_fast(my, mx);
                 let step = err * gain;
-                s.delta = wrap_pi(s.delta + step);
+                if gain > T::ZERO {
+                    s.q_head = turn_heading(&s.q_head, step);
+                }
                 s.last_mag_corr = step;
                 s.last_mag_used = gain > T::ZERO;
             }
         }
 
-        s.q_corr = yaw_quat(s.delta) * s.q_incl;
+        s.q_corr = s.q_head * s.q_incl;
         s.blocks = s.blocks.saturating_add(1);
 
         // Never let a non-finite value survive.
@@ -715,5 +835,36 @@ impl<T: Real> Estimator<T> for QuatAhrs<T> {
 
     fn reset(&mut self) {
         self.state = State::new(self.coeffs.bias_p0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_atan2_is_within_2e5_rad_everywhere() {
+        let mut worst: f64 = 0.0;
+        for i in 0..20_000 {
+            let a = -3.2 + 6.4 * i as f64 / 20_000.0;
+            for r in [1e-3, 1.0, 1e3] {
+                let (y, x) = (r * a.sin(), r * a.cos());
+                worst = worst.max((atan2_fast(y, x) - y.atan2(x)).abs());
+            }
+        }
+        assert!(worst < 2e-5, "{worst}");
+        assert_eq!(atan2_fast(0.0_f64, 0.0), 0.0);
+        assert!((atan2_fast(0.0_f64, -1.0) - core::f64::consts::PI).abs() < 2e-5);
+    }
+
+    #[test]
+    fn heading_turns_compose_exactly() {
+        let mut q = UnitQuaternion::<f64>::identity();
+        for _ in 0..1000 {
+            q = turn_heading(&q, 0.001);
+        }
+        q = turn_heading(&q, 0.5);
+        let want = UnitQuaternion::from_axis_angle(Vector3::z_axis(), 1.5).unwrap();
+        assert!(q.angle_to(&want) < 1e-9);
     }
 }

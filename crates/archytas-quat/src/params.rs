@@ -29,6 +29,8 @@ pub struct Params<T> {
     /// The gyro is integrated and the accelerometer rotated and accumulated at every sample; the
     /// corrections run on block means every `correction_period`. 0 = every sample.
     pub correction_period: T,
+    /// Period (s) of the bias Kalman update; its measurements are averaged over the period.
+    pub bias_period: T,
     /// Largest accepted time step (s); larger steps are rejected (`DT_REJECTED`).
     pub max_dt: T,
     /// Gyro range (rad/s): readings at or beyond it are clamped and flagged `GYRO_SATURATED`.
@@ -76,6 +78,8 @@ pub struct Params<T> {
     /// so the accelerometer can be trusted more). Negative: use `tau_acc`.
     pub tau_acc_rest: T,
 
+    /// Time constant (s) of the heading correction while at rest. Negative: use `tau_mag`.
+    pub tau_mag_rest: T,
     /// Magnetic disturbance: relative field-norm tolerance against the reference.
     pub mag_norm_th: T,
     /// Magnetic disturbance: dip-angle tolerance (rad) against the reference.
@@ -105,7 +109,8 @@ impl<T: Real> Default for Params<T> {
             propagation: Propagation::Exact,
             tau_acc: T::lit(3.0),
             tau_mag: T::lit(15.0),
-            correction_period: T::lit(0.02),
+            correction_period: T::lit(0.05),
+            bias_period: T::lit(0.2),
             max_dt: T::lit(1.0),
             gyro_range: T::lit(35.0),
             acc_max: T::lit(1.0e4),
@@ -125,6 +130,7 @@ impl<T: Real> Default for Params<T> {
             rest_min_time: T::lit(1.5),
             rest_filter_tau: T::lit(0.5),
             tau_acc_rest: T::lit(-1.0),
+            tau_mag_rest: T::lit(5.0),
             mag_norm_th: T::lit(0.1),
             mag_dip_th: deg(10.0),
             mag_current_tau: T::lit(0.05),

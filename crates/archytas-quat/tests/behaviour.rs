@@ -97,7 +97,7 @@ fn bias_is_estimated_at_rest_with_shrinking_uncertainty() {
     let mut f = QuatAhrs::<f64>::new(Params::default(), 0.005);
     let (_, sigma0) = f.bias();
     let mut rest_seen = false;
-    for _ in 0..(30.0 / 0.005) as usize {
+    for _ in 0..(60.0 / 0.005) as usize {
         let fl = f.update(b, specific_force(&truth), Some(mag(&truth)), 0.005);
         rest_seen |= fl.contains(UpdateFlags::REST);
     }
@@ -105,7 +105,8 @@ fn bias_is_estimated_at_rest_with_shrinking_uncertainty() {
     assert!(rest_seen && f.rest_detected());
     assert!((est - b).norm() < deg(0.01), "bias {est:?} vs {b:?}");
     assert!(sigma < sigma0 / 10.0, "σ {sigma} vs {sigma0}");
-    assert!(err_deg(&f.quaternion(), &truth) < 0.1);
+    let e = err_deg(&f.quaternion(), &truth);
+    assert!(e < 0.1, "{e}");
 }
 
 #[test]
@@ -222,6 +223,9 @@ fn time_constants_do_not_depend_on_the_sample_rate() {
     let run = |dt: f64| {
         let p = Params {
             startup_time: 0.0,
+            tau_mag: 9.0,
+            // The body is still: without this the rest time constant would apply.
+            tau_mag_rest: -1.0,
             ..Params::default()
         };
         let mut f = QuatAhrs::<f64>::new(p, dt);
