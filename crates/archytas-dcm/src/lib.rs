@@ -41,7 +41,7 @@
 //! No trigonometry in the step (the seed's heading is computed without it too), no `f64` in
 //! the `f32` path; one `sqrt` for the accelerometer norm; a magnetometer sample adds one `sqrt`
 //! and one division (and one more `sqrt` with disturbance rejection). The step functions are
-//! `#[inline(never)]` (smaller AVR code). See `docs/seed-equations.md` for operation counts.
+//! `#[inline(never)]` on AVR (smaller code there; inlined elsewhere). See `docs/seed-equations.md` for operation counts.
 
 #![no_std]
 #![deny(missing_docs)]
@@ -610,7 +610,7 @@ impl<T: Real> Dcm<T> {
     /// The compass step, before propagation (the seed computes the heading from the previous
     /// step's roll and pitch).
     /// Returns the sample when it is to be used after propagation ([`YawSource::Horizontal`]).
-    #[inline(never)]
+    #[cfg_attr(target_arch = "avr", inline(never))]
     fn compass(&mut self, m: Vector3<T>, dt: T, flags: &mut UpdateFlags) -> Option<Vector3<T>> {
         if !usable(m) {
             flags.insert(UpdateFlags::MAG_REJECTED);
@@ -651,7 +651,7 @@ impl<T: Real> Dcm<T> {
     /// The seed's `Matrix_update` (and `Accel_adjust` with a ground speed): `ω = gyro + Ω_I
     /// (+ Ω_P)`, `R ← R + R·[ω·dt]ₓ`, i.e. each row `rᵢ ← rᵢ + rᵢ × (ω·dt)`. Returns the
     /// accelerometer vector, centripetal-compensated when a ground speed is set.
-    #[inline(never)]
+    #[cfg_attr(target_arch = "avr", inline(never))]
     fn matrix_update(&mut self, gyro: Vector3<T>, dt: T, accel: Option<Vector3<T>>) -> Option<Vector3<T>> {
         let omega = gyro + self.omega_i;
         let accel = match (accel, self.ground_speed) {
@@ -691,7 +691,7 @@ impl<T: Real> Dcm<T> {
     /// The seed's `Normalize`, followed by a Gram–Schmidt repair when the first-order
     /// correction cannot reach orthonormality to ~1e-5 (a step far larger than the seed's),
     /// and by a restore of `prev` if the result is not finite.
-    #[inline(never)]
+    #[cfg_attr(target_arch = "avr", inline(never))]
     fn normalize(&mut self, prev: &Matrix3<T>) -> UpdateFlags {
         let r0 = self.dcm.row(0);
         let r1 = self.dcm.row(1);
@@ -726,7 +726,7 @@ impl<T: Real> Dcm<T> {
     /// The seed's `Drift_correction`: roll/pitch error `a × row₂` weighted by
     /// `clamp(1 − 2|1 − |a|/g|, 0, 1)`, course error from the heading (or the horizontal field),
     /// `Ω_P` and `Ω_I` updated; then the integrator bound.
-    #[inline(never)]
+    #[cfg_attr(target_arch = "avr", inline(never))]
     fn drift_correction(&mut self, accel: Option<Vector3<T>>, mag: Option<Vector3<T>>, dt: T, flags: &mut UpdateFlags) {
         let boosted = self.init_left > T::ZERO || self.boost_left > T::ZERO;
         let kp_mul = if boosted { self.params.boost } else { T::ONE };
@@ -820,7 +820,7 @@ impl<T: Real> Dcm<T> {
     }
 
     /// One update; see [`Estimator::update`].
-    #[inline(never)]
+    #[cfg_attr(target_arch = "avr", inline(never))]
     fn step(&mut self, gyro: Vector3<T>, accel: Vector3<T>, mag: Option<Vector3<T>>, dt: T) -> UpdateFlags {
         let mut flags = UpdateFlags::NONE;
         if !dt_is_valid(dt, self.params.max_dt) {
