@@ -41,7 +41,8 @@
 //! No trigonometry in the step (the seed's heading is computed without it too), no `f64` in
 //! the `f32` path; one `sqrt` for the accelerometer norm; a magnetometer sample adds one `sqrt`
 //! and one division (and one more `sqrt` with disturbance rejection). The step functions are
-//! `#[inline(never)]` on AVR (smaller code there; inlined elsewhere). See `docs/seed-equations.md` for operation counts.
+//! `#[inline(never)]` on AVR (smaller code there; inlined elsewhere). See
+//! `docs/seed-equations.md` for the operation counts.
 
 #![no_std]
 #![deny(missing_docs)]
