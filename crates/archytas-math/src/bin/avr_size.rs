@@ -33,7 +33,14 @@ mod avr {
             let e: EulerAngles<f32> = q.euler_angles();
             let d = r.euler_angles();
             let h = tilt_compensated_heading(m, d.roll, d.pitch).unwrap_or(0.0);
-            let out = [e.roll, e.pitch, wrap_pi(e.yaw), h, d.yaw, UnitQuaternion::from_rotation_matrix(&r).map_or(0.0, |u| u.quaternion().w)];
+            let out = [
+                e.roll,
+                e.pitch,
+                wrap_pi(e.yaw),
+                h,
+                d.yaw,
+                UnitQuaternion::from_rotation_matrix(&r).map_or(0.0, |u| u.quaternion().w),
+            ];
             // SAFETY: as above.
             unsafe { write_volatile(&raw mut OUTPUT, out) };
         }
