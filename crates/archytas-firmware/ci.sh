@@ -46,6 +46,14 @@ for mcu in atmega168 atmega328p; do
     avr-size "$elf" | awk -v m="$mcu" 'NR==2 {printf "%s: flash %d B (budget 9900 on the 168, C 13212), static RAM %d B\n", m, $1+$2, $2+$3}'
 done
 
+echo "== build the archytas-quat measurement probe (ATmega2560: the filter does not fit the 168/328P)"
+(cd "$here" && RUSTC_BOOTSTRAP=1 RUSTFLAGS="-C target-cpu=atmega2560" \
+    cargo build --release --bin quat_probe --features quat-probe,avr-device/atmega2560 \
+    --target-dir target/atmega2560-quat)
+q="$here/target/atmega2560-quat/avr-none/release/quat_probe.elf"
+avr-size "$q"
+echo "note: compiler-builtins soft-float symbols in the quat probe (f64 inside archytas-quat): $(avr-nm "$q" | grep -c compiler_builtins5float || true)"
+
 echo "== simavr end-to-end test"
 (cd "$root" && cargo test -p archytas-firmware-sim --test e2e -- --nocapture --test-threads 1)
 exit $status

@@ -385,3 +385,36 @@ fn e2e_atmega168() {
 fn e2e_atmega328p() {
     run(Mcu::Atmega328p);
 }
+
+/// One `archytas-quat` update on the AVR core (the `quat_probe` binary on an ATmega2560: the
+/// filter does not fit the ATmega168/328P flash).
+#[test]
+fn quat_update_cycles_atmega2560() {
+    let mut sim = Sim::new(Mcu::Atmega2560, MinImu9Sim::v2(), None);
+    sim.run_until(F_CPU / 2, |_, _| {});
+    let mk = &sim.s.marks;
+    assert!(mk.iter().any(|m| m.0 == 12), "probe did not finish: {mk:?}");
+    let span = |a: u8, b: u8| -> Vec<u64> {
+        mk.windows(2)
+            .filter(|w| w[0].0 == a && w[1].0 == b)
+            .map(|w| w[1].1 - w[0].1)
+            .collect()
+    };
+    let (no_mag, mag) = (span(8, 9), span(10, 11));
+    assert_eq!((no_mag.len(), mag.len()), (5, 5));
+    // Skip the first (initialisation) update of each kind.
+    let s = format!(
+        "archytas-quat update on the AVR core (ATmega2560; calls +1 cycle vs the 168): \
+         without mag mean {:.0} max {} cycles, with mag mean {:.0} max {}; first update {} / {}\n",
+        mean(&no_mag[1..]),
+        no_mag[1..].iter().max().unwrap(),
+        mean(&mag[1..]),
+        mag[1..].iter().max().unwrap(),
+        no_mag[0],
+        mag[0]
+    );
+    println!("{s}");
+    let out =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../archytas-firmware/target/sim-report-quat.txt");
+    let _ = std::fs::write(out, s);
+}

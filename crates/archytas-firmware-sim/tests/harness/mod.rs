@@ -25,6 +25,8 @@ pub enum Mcu {
     Atmega168,
     /// Arduino Uno.
     Atmega328p,
+    /// Arduino Mega: only for the `quat_probe` measurement binary (too large for the others).
+    Atmega2560,
 }
 
 impl Mcu {
@@ -32,20 +34,23 @@ impl Mcu {
         match self {
             Mcu::Atmega168 => "atmega168",
             Mcu::Atmega328p => "atmega328p",
+            Mcu::Atmega2560 => "atmega2560",
         }
     }
     pub fn ramend(self) -> u16 {
         match self {
             Mcu::Atmega168 => 0x04FF,
             Mcu::Atmega328p => 0x08FF,
+            Mcu::Atmega2560 => 0x21FF,
         }
     }
     /// The ELF `crates/archytas-firmware/ci.sh` builds.
     pub fn elf(self) -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../archytas-firmware/target")
-            .join(self.name())
-            .join("avr-none/release/archytas-firmware.elf")
+        let base = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../archytas-firmware/target");
+        match self {
+            Mcu::Atmega2560 => base.join("atmega2560-quat/avr-none/release/quat_probe.elf"),
+            _ => base.join(self.name()).join("avr-none/release/archytas-firmware.elf"),
+        }
     }
     /// The ELF, or a failure telling how to build it.
     pub fn require_elf(self) -> PathBuf {
