@@ -730,9 +730,18 @@ impl<T: Real> Dcm<T> {
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn drift_correction(&mut self, accel: Option<Vector3<T>>, mag: Option<Vector3<T>>, dt: T, flags: &mut UpdateFlags) {
         let boosted = self.init_left > T::ZERO || self.boost_left > T::ZERO;
-        let kp_mul = if boosted { self.params.boost } else { T::ONE };
+        // Effective gains of this step (multiplications only where they change something).
+        let (kp_rp, kp_y) = if boosted {
+            (self.k.kp_rp * self.params.boost, self.k.kp_y * self.params.boost)
+        } else {
+            (self.k.kp_rp, self.k.kp_y)
+        };
         let integrate = !boosted;
-        let dt_i = if self.k.ki_per_second { dt } else { T::ONE };
+        let (ki_rp, ki_y) = if self.k.ki_per_second {
+            (self.k.ki_rp * dt, self.k.ki_y * dt)
+        } else {
+            (self.k.ki_rp, self.k.ki_y)
+        };
         let max_err = self.params.integrate_max_error;
         let row2 = self.dcm.row(2);
 
@@ -761,10 +770,10 @@ impl<T: Real> Dcm<T> {
                 let e = e.clamp_components(self.k.max_tilt);
                 self.accel_weight = w;
                 if w > T::ZERO {
-                    omega_p = e * (self.k.kp_rp * kp_mul * w);
+                    omega_p = e * (kp_rp * w);
                     if integrate {
                         let ei = e.clamp_components(self.k.max_int);
-                        self.omega_i += ei * (self.k.ki_rp * dt_i * w);
+                        self.omega_i += ei * (ki_rp * w);
                     }
                 } else {
                     flags.insert(UpdateFlags::ACCEL_IGNORED);
@@ -801,15 +810,19 @@ impl<T: Real> Dcm<T> {
         match course {
             Some(ec) => {
                 let e_y = row2 * ec;
-                omega_p += e_y * (self.k.kp_y * kp_mul);
+                omega_p += e_y * kp_y;
                 if integrate {
-                    let ei = row2 * ec.clamp(-max_err, max_err);
-                    self.omega_i += ei * (self.k.ki_y * dt_i);
+                    let ei = if ec.abs() <= max_err {
+                        e_y
+                    } else {
+                        row2 * ec.clamp(-max_err, max_err)
+                    };
+                    self.omega_i += ei * ki_y;
                 }
                 self.error_course = ec;
                 if self.params.yaw_source == YawSource::Horizontal {
                     // The held error shrinks as the correction acts on it.
-                    self.held_course = ec * (T::ONE - self.k.kp_y * kp_mul * dt).max(T::ZERO);
+                    self.held_course = ec * (T::ONE - kp_y * dt).max(T::ZERO);
                 }
             }
             None => self.error_course = T::ZERO,
