@@ -85,10 +85,11 @@ pub const ACC_COUNTS_PER_G: i16 = 250;
 pub const GYRO_RAD_PER_COUNT: f32 = 0.07 * core::f32::consts::PI / 180.0;
 /// Accelerometer scale, m/s² per count.
 pub const ACC_MS2_PER_COUNT: f32 = 0.004 * 9.806_65;
-/// Largest allowed spread (max − min) of a gyro axis during start-up, counts (≈ 2.8 °/s).
-pub const STILL_GYRO_SPAN: i16 = 40;
-/// Largest allowed spread of an accelerometer axis during start-up, counts (0.08 g).
-pub const STILL_ACCEL_SPAN: i16 = 20;
+/// Largest allowed deviation of a gyro axis from its first start-up reading, counts (1.4 °/s).
+pub const STILL_GYRO_DEVIATION: i16 = 20;
+/// Largest allowed deviation of an accelerometer axis from its first start-up reading, counts
+/// (40 mg).
+pub const STILL_ACCEL_DEVIATION: i16 = 10;
 /// Largest allowed x / y accelerometer mean during start-up, counts (≈ 6°), and twice that for
 /// the deviation of z from −1 g.
 pub const LEVEL_TOLERANCE: i16 = 25;
@@ -196,9 +197,9 @@ impl<F: Estimator<f32>> App<F> {
     ) -> bool {
         b.serial.write_pstr(pstr!(b"!CAL:keep level and still\r\n"));
         let mut sum = [0i32; 6];
-        let mut lo = [i16::MAX; 6];
-        let mut hi = [i16::MIN; 6];
-        for _ in 0..STARTUP_SAMPLES {
+        let mut first = [0i16; 6];
+        let mut moved = false;
+        for k in 0..STARTUP_SAMPLES {
             wait_us(&mut b.clock, PERIOD_US);
             if self.read_gyro_accel(&mut b.i2c) != 0 {
                 b.serial.write_pstr(pstr!(b"!ERR:read failed during calibration\r\n"));
@@ -206,15 +207,19 @@ impl<F: Estimator<f32>> App<F> {
             }
             for i in 0..6 {
                 let v = self.raw[i];
+                if k == 0 {
+                    first[i] = v;
+                }
                 sum[i] += v as i32;
-                lo[i] = lo[i].min(v);
-                hi[i] = hi[i].max(v);
+                let limit = if i < 3 {
+                    STILL_GYRO_DEVIATION
+                } else {
+                    STILL_ACCEL_DEVIATION
+                };
+                moved |= (v as i32 - first[i] as i32).abs() > limit as i32;
             }
         }
-        let mut moved = false;
         for i in 0..6 {
-            let limit = if i < 3 { STILL_GYRO_SPAN } else { STILL_ACCEL_SPAN };
-            moved |= hi[i] as i32 - lo[i] as i32 > limit as i32;
             self.offset[i] = (sum[i] / STARTUP_SAMPLES) as i16;
         }
         // Level and still, the specific force is (0, 0, −1 g): keep that out of the offset.

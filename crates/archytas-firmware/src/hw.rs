@@ -316,50 +316,68 @@ impl Twi {
         }
     }
 
+    /// Sends `data` (the bus is started for writing to the device already).
+    fn send(&mut self, data: &[u8]) -> Result<(), ErrorKind> {
+        for &b in data {
+            dp().TWI.twdr().write(|w| unsafe { w.bits(b) });
+            match self.step(0)? {
+                0x28 => {}
+                0x30 => return Err(ErrorKind::NoAcknowledge(NoAcknowledgeSource::Data)),
+                0x38 => return Err(ErrorKind::ArbitrationLoss),
+                _ => return Err(ErrorKind::Bus),
+            }
+        }
+        Ok(())
+    }
+
+    /// Receives into `buf`, ACKing every byte but the last one when `last` (then NACK: end of
+    /// the read).
+    fn receive(&mut self, buf: &mut [u8], last: bool) -> Result<(), ErrorKind> {
+        let len = buf.len();
+        for (k, b) in buf.iter_mut().enumerate() {
+            let nack = last && k + 1 == len;
+            match self.step(if nack { 0 } else { TWEA })? {
+                0x50 | 0x58 => *b = dp().TWI.twdr().read().bits(),
+                0x38 => return Err(ErrorKind::ArbitrationLoss),
+                _ => return Err(ErrorKind::Bus),
+            }
+        }
+        Ok(())
+    }
+
+    /// Any sequence of operations: a (repeated) START whenever the direction changes, adjacent
+    /// operations of the same kind merged (embedded-hal 1.0 semantics).
     fn run(&mut self, address: u8, ops: &mut [Operation<'_>]) -> Result<(), ErrorKind> {
         let n = ops.len();
         let mut prev_read: Option<bool> = None;
         for i in 0..n {
-            let next_is_read = match ops.get(i + 1) {
-                Some(Operation::Read(_)) => Some(true),
-                Some(Operation::Write(_)) => Some(false),
-                None => None,
-            };
+            let next_is_read = matches!(ops.get(i + 1), Some(Operation::Read(_)));
             match &mut ops[i] {
                 Operation::Write(data) => {
                     if prev_read != Some(false) {
                         self.start(address, false)?;
                     }
-                    for &b in data.iter() {
-                        dp().TWI.twdr().write(|w| unsafe { w.bits(b) });
-                        match self.step(0)? {
-                            0x28 => {}
-                            0x30 => return Err(ErrorKind::NoAcknowledge(NoAcknowledgeSource::Data)),
-                            0x38 => return Err(ErrorKind::ArbitrationLoss),
-                            _ => return Err(ErrorKind::Bus),
-                        }
-                    }
+                    self.send(data)?;
                     prev_read = Some(false);
                 }
                 Operation::Read(buf) => {
                     if prev_read != Some(true) {
                         self.start(address, true)?;
                     }
-                    let len = buf.len();
-                    let last_group = next_is_read != Some(true);
-                    for (k, b) in buf.iter_mut().enumerate() {
-                        let nack = last_group && k + 1 == len;
-                        match self.step(if nack { 0 } else { TWEA })? {
-                            0x50 | 0x58 => *b = dp().TWI.twdr().read().bits(),
-                            0x38 => return Err(ErrorKind::ArbitrationLoss),
-                            _ => return Err(ErrorKind::Bus),
-                        }
-                    }
+                    self.receive(buf, !next_is_read)?;
                     prev_read = Some(true);
                 }
             }
         }
         Ok(())
+    }
+
+    /// The STOP (or nothing after a timeout: the bus was recovered already).
+    fn finish(&mut self, r: Result<(), ErrorKind>) -> Result<(), ErrorKind> {
+        if r != Err(ErrorKind::Other) {
+            self.stop();
+        }
+        r
     }
 }
 
@@ -370,12 +388,22 @@ impl ErrorType for Twi {
 impl I2c for Twi {
     fn transaction(&mut self, address: u8, operations: &mut [Operation<'_>]) -> Result<(), Self::Error> {
         let r = self.run(address, operations);
-        match r {
-            // After a timeout the bus was already recovered; otherwise release it with a STOP.
-            Err(ErrorKind::Other) => {}
-            _ => self.stop(),
-        }
-        r
+        self.finish(r)
+    }
+
+    // The two operations the firmware uses, without the generic operation loop.
+    fn write(&mut self, address: u8, write: &[u8]) -> Result<(), Self::Error> {
+        let r = self.start(address, false).and_then(|_| self.send(write));
+        self.finish(r)
+    }
+
+    fn write_read(&mut self, address: u8, write: &[u8], read: &mut [u8]) -> Result<(), Self::Error> {
+        let r = self
+            .start(address, false)
+            .and_then(|_| self.send(write))
+            .and_then(|_| self.start(address, true))
+            .and_then(|_| self.receive(read, true));
+        self.finish(r)
     }
 }
 
