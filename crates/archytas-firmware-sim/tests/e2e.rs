@@ -297,7 +297,7 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
     let mk = &sim.s.marks;
     let (mut filt, mut filt_mag, mut busy, mut busy_mag, mut read, mut mag_read, mut output) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
-    let (mut busy_an, mut output_an) = (vec![], vec![]);
+    let (mut busy_an, mut output_an, mut busy_mag_default) = (vec![], vec![], vec![]);
     let mut i = 0;
     while i < mk.len() {
         if mk[i].0 != marks::LOOP_START {
@@ -320,7 +320,11 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
         ) {
             if has_mag {
                 filt_mag.push(f1 - f0);
-                busy_mag.push(e - s);
+                if s >= default_mode_from {
+                    busy_mag_default.push(e - s);
+                } else {
+                    busy_mag.push(e - s);
+                }
                 mag_read.push(c(marks::COMPASS_END).unwrap() - c(marks::COMPASS_START).unwrap());
             } else if s >= default_mode_from {
                 filt.push(f1 - f0);
@@ -342,8 +346,8 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
          DCM step on mag loops: mean {:.0} max {}; compass heading = difference {:.0} cycles (budget 8000, C 13302)\n\
          magnetometer read (I2C): mean {:.0} cycles\n\
          busy per 50 Hz loop (!ANG output), compass loops excluded: mean {:.0} max {} cycles (budget 38000, C ~76600)\n\
-         \x20 of which gyro+accel read {:.0}, output {:.0}; busy on compass loops (AN mode): mean {:.0} max {}\n\
-         busy per loop in AN mode (+AN,DT fields): mean {:.0}, of which output {:.0}\n\
+         \x20 of which gyro+accel read {:.0}, output {:.0}; compass loops: mean {:.0} max {}\n\
+         busy per loop in AN mode (+AN,DT fields, 32-byte TX ring full): mean {:.0}, of which output {:.0}; compass loops {:.0}\n\
          peak stack {} B (RAMEND - min SP, at pc {:#x})\n",
         mean(&filt),
         max(&filt),
@@ -355,10 +359,11 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
         max(&busy),
         mean(&read),
         mean(&output),
-        mean(&busy_mag),
-        max(&busy_mag),
+        mean(&busy_mag_default),
+        max(&busy_mag_default),
         mean(&busy_an),
         mean(&output_an),
+        mean(&busy_mag),
         sim.peak_stack(),
         sim.min_sp_pc
     );
