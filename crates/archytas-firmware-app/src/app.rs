@@ -57,6 +57,8 @@ pub mod marks {
     pub const COMPASS_END: u8 = 6;
     /// Output queued: the loop's busy time ends.
     pub const LOOP_END: u8 = 7;
+    /// Between the filter update and the Euler angles.
+    pub const UPDATE_DONE: u8 = 13;
 }
 
 /// Bits of the `,ST:` status field.
@@ -287,6 +289,7 @@ impl<F: Estimator<f32>> App<F> {
             let dt = elapsed as f32 * 1e-6;
             b.probe.mark(marks::FILTER_START);
             let flags = self.filter.update(gyro, accel, mag, dt);
+            b.probe.mark(marks::UPDATE_DONE);
             let e = self.filter.euler();
             b.probe.mark(marks::FILTER_END);
             if flags.any_rejected() {

@@ -298,6 +298,7 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
     let (mut filt, mut filt_mag, mut busy, mut busy_mag, mut read, mut mag_read, mut output) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     let (mut busy_an, mut output_an, mut busy_mag_default) = (vec![], vec![], vec![]);
+    let mut euler = vec![];
     let mut i = 0;
     while i < mk.len() {
         if mk[i].0 != marks::LOOP_START {
@@ -311,6 +312,9 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
         let seg = &mk[i..j];
         let c = |id: u8| seg.iter().find(|m| m.0 == id).map(|m| m.1);
         let has_mag = c(marks::COMPASS_START).is_some();
+        if let (Some(u), Some(f1)) = (c(marks::UPDATE_DONE), c(marks::FILTER_END)) {
+            euler.push(f1 - u);
+        }
         if let (Some(s), Some(e), Some(r), Some(f0), Some(f1)) = (
             c(marks::LOOP_START),
             c(marks::LOOP_END),
@@ -342,7 +346,7 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
     let max = |v: &[u64]| *v.iter().max().unwrap_or(&0);
     let s = format!(
         "firmware on {mcu:?} under simavr: {n} loops, host DCM agreement worst {worst:.3} deg\n\
-         DCM step (update + Euler), no-mag loops: mean {:.0} max {} cycles (budget 24000, C 39680)\n\
+         DCM step (update + Euler), no-mag loops: mean {:.0} max {} cycles (budget 24000, C 39680); Euler angles alone {:.0}\n\
          DCM step on mag loops: mean {:.0} max {}; compass heading = difference {:.0} cycles (budget 8000, C 13302)\n\
          magnetometer read (I2C): mean {:.0} cycles\n\
          busy per 50 Hz loop (!ANG output), compass loops excluded: mean {:.0} max {} cycles (budget 38000, C ~76600)\n\
@@ -351,6 +355,7 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
          peak stack {} B (RAMEND - min SP, at pc {:#x})\n",
         mean(&filt),
         max(&filt),
+        mean(&euler),
         mean(&filt_mag),
         max(&filt_mag),
         mean(&filt_mag) - mean(&filt),

@@ -95,7 +95,7 @@ pub struct Sim {
     last_sp: u16,
     /// Program counter (byte address) when the lowest SP was seen.
     pub min_sp_pc: u32,
-    /// Instructions executed per PC inside the filter step (marker 3 → 4), when enabled.
+    /// Cycles spent per PC inside the filter step (marker 3 → 4), when enabled.
     pub profile: Option<std::collections::HashMap<u32, u64>>,
     /// The stack bytes at the peak (with `profile`).
     pub peak_stack_dump: Vec<u8>,
@@ -249,6 +249,8 @@ impl Sim {
     pub fn run_until(&mut self, until: u64, mut each_ms: impl FnMut(&mut Shared, f64)) {
         let mut next_ms = (self.cycle() / 16_000 + 1) * 16_000;
         while self.cycle() < until {
+            let pc_before = unsafe { (*self.avr).pc };
+            let c_before = self.cycle();
             let state = unsafe { ffi::avr_run(self.avr) };
             if state == ffi::cpu_Crashed as i32 || state == ffi::cpu_Done as i32 || state == ffi::cpu_Sleeping as i32 {
                 panic!("AVR stopped (state {state}) at cycle {}", self.cycle());
@@ -279,8 +281,7 @@ impl Sim {
             if let Some(p) = self.profile.as_mut() {
                 let inside = self.s.marks.last().map(|m| m.0 == 3).unwrap_or(false);
                 if inside {
-                    let pc = unsafe { (*self.avr).pc };
-                    *p.entry(pc).or_insert(0) += 1;
+                    *p.entry(pc_before).or_insert(0) += self.cycle() - c_before;
                 }
             }
             if self.cycle() >= next_ms {
