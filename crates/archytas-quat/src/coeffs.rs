@@ -104,6 +104,8 @@ pub struct Coefficients<T> {
     pub bias_blocks: u32,
     /// Nominal duration of a bias update interval (s).
     pub bias_dt: T,
+    /// The accelerometer low-pass (`tau_acc`) stepped once per bias update, for `R` and `R b̂`.
+    pub bias_lp: LowPass2Coeffs<T>,
     /// Bias process variance added per bias update, (rad/s)².
     pub bias_v: T,
     /// Bias variance cap (initial variance), (rad/s)².
@@ -162,6 +164,7 @@ impl<T: Real> Coefficients<T> {
             rest_ref_gain: first_order_gain(block_dt, p.rest_filter_tau),
             bias_blocks,
             bias_dt,
+            bias_lp: LowPass2Coeffs::new(p.tau_acc, bias_dt),
             bias_v,
             bias_p0: p.bias_sigma_init.squared(),
             bias_rest_w: p.rest_gyro_noise.squared() / bias_dt,

@@ -227,6 +227,14 @@ fn exp_map<T: Real>(theta: Vector3<T>) -> Quaternion<T> {
     Quaternion::new(c, theta.x * s, theta.y * s, theta.z * s)
 }
 
+/// A magnetometer sample is usable if its squared norm is finite and not tiny (no square root
+/// on the per-sample path). Fields beyond ~1e19 (f32) or ~1e154 (f64) in any unit are rejected.
+#[inline]
+fn usable_field<T: Real>(m: Vector3<T>) -> bool {
+    let n2 = m.norm_squared();
+    n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON
+}
+
 /// `atan2(y, x)` without libm: octant reduction and an odd 11th-order minimax polynomial for
 /// `atan` on [0, 1]. Absolute error below 2e-5 rad (0.001°), ample for a heading correction
 /// that is low-passed over seconds and for a disturbance threshold. `(0, 0)` gives 0.
@@ -473,7 +481,9 @@ impl<T: Real> QuatAhrs<T> {
 
     /// Accelerometer step: specific force (m/s², body frame). May be skipped on some samples.
     pub fn update_acc(&mut self, acc: Vector3<T>) -> UpdateFlags {
-        if !acc.is_usable_direction() || !(acc.amax() <= self.params.acc_max) {
+        // One squared norm, no square root: NaN fails both comparisons.
+        let n2 = acc.norm_squared();
+        if !(n2 > T::EPSILON * T::EPSILON && n2 <= self.params.acc_max * self.params.acc_max) {
             return UpdateFlags::ACCEL_REJECTED;
         }
         let q = self.gyro_unit();
@@ -490,7 +500,7 @@ impl<T: Real> QuatAhrs<T> {
 
     /// Magnetometer step: field in the body frame (any unit). May arrive at a lower rate.
     pub fn update_mag(&mut self, mag: Vector3<T>) -> UpdateFlags {
-        if !mag.is_usable_direction() {
+        if !usable_field(mag) {
             return UpdateFlags::MAG_REJECTED;
         }
         // Only a copy here; normalisation and rotation run once per correction block.
@@ -518,11 +528,11 @@ impl<T: Real> QuatAhrs<T> {
         let bias_max = p.bias_max;
         let mut gyro_mean = Vector3::zeros();
         if s.gyro_n > 0 {
-            gyro_mean = s.gyro_sum / T::lit(s.gyro_n as f64);
+            gyro_mean = s.gyro_sum * (T::ONE / T::lit(s.gyro_n as f64));
         }
         let have_acc = s.acc_n > 0;
         if s.gyro_n > 0 && have_acc {
-            let acc_mean = s.acc_sum_body / T::lit(s.acc_n as f64);
+            let acc_mean = s.acc_sum_body * (T::ONE / T::lit(s.acc_n as f64));
             let still = s.gyro_dev_max < k.rest_th_sq.0
                 && s.acc_dev_max < k.rest_th_sq.1
                 && s.rest_gyro_ref.amax() <= bias_max
@@ -549,7 +559,7 @@ impl<T: Real> QuatAhrs<T> {
         s.last_acc_used = false;
         let mut corr_rate = None;
         if have_acc {
-            let a_s = s.acc_sum_s / T::lit(s.acc_n as f64);
+            let a_s = s.acc_sum_s * (T::ONE / T::lit(s.acc_n as f64));
             if startup {
                 let n = T::lit((s.blocks + 1) as f64);
                 s.acc_lp.y += (a_s - s.acc_lp.y) / n;
@@ -582,21 +592,25 @@ impl<T: Real> QuatAhrs<T> {
 
         // Bias estimation.
         if p.rest_bias || p.motion_bias {
-            let q6 = s.q_incl * q_gyro;
-            let r = rows(&q6);
-            let rb = Vector3::new(r[0].dot(s.bias.bias), r[1].dot(s.bias.bias), r[2].dot(s.bias.bias));
-            if first {
-                for (lp, row) in s.r_lp.iter_mut().zip(r) {
-                    lp.y = row;
-                    lp.v = Vector3::zeros();
+            // `R` (body → 6D earth) and `R b̂` low-passed like the accelerometer, at the rate of
+            // the bias updates (the Kalman update needs them only then).
+            if first || s.bias_blocks + 1 >= k.bias_blocks {
+                let q6 = s.q_incl * q_gyro;
+                let r = rows(&q6);
+                let rb = Vector3::new(r[0].dot(s.bias.bias), r[1].dot(s.bias.bias), r[2].dot(s.bias.bias));
+                if first {
+                    for (lp, row) in s.r_lp.iter_mut().zip(r) {
+                        lp.y = row;
+                        lp.v = Vector3::zeros();
+                    }
+                    s.rb_lp.y = rb;
+                    s.rb_lp.v = Vector3::zeros();
+                } else {
+                    for (lp, row) in s.r_lp.iter_mut().zip(r) {
+                        lp.step(row, &k.bias_lp);
+                    }
+                    s.rb_lp.step(rb, &k.bias_lp);
                 }
-                s.rb_lp.y = rb;
-                s.rb_lp.v = Vector3::zeros();
-            } else {
-                for (lp, row) in s.r_lp.iter_mut().zip(r) {
-                    lp.step(row, &k.acc_lp);
-                }
-                s.rb_lp.step(rb, &k.acc_lp);
             }
             // Measurements are accumulated over `bias_blocks` blocks, then one Kalman update.
             if s.rest && p.rest_bias && s.gyro_n > 0 {
@@ -635,18 +649,11 @@ impl<T: Real> QuatAhrs<T> {
         // Heading correction from the magnetometer.
         s.mag_period += block_time;
         s.last_mag_used = false;
-        // Scale by the largest component first so that the norm cannot overflow.
+        // `update_mag` guarantees a finite, non-zero squared norm.
         let (mut dir, mut norm) = (Vector3::zeros(), T::ZERO);
         if s.mag_fresh {
-            let scale = s.mag_body.amax();
-            dir = s.mag_body / scale;
-            let n = dir.norm();
-            norm = n * scale;
-            dir = dir / n;
-            if !(norm.is_finite() && norm > T::ZERO && dir.is_finite()) {
-                s.mag_fresh = false;
-                s.pending.insert(UpdateFlags::MAG_REJECTED);
-            }
+            norm = s.mag_body.norm();
+            dir = s.mag_body * (T::ONE / norm);
         }
         s.mag_processed = s.mag_fresh;
         if s.mag_fresh {
@@ -764,8 +771,6 @@ impl<T: Real> QuatAhrs<T> {
             && s.acc_lp.y.is_finite()
             && s.acc_lp.v.is_finite()
             && s.bias.bias.is_finite()
-            && s.rb_lp.y.is_finite()
-            && s.r_lp.iter().all(|l| l.y.is_finite() && l.v.is_finite())
             && s.mag.norm.is_finite()
             && s.mag.dip.is_finite();
         if !ok {
@@ -814,7 +819,7 @@ impl<T: Real> Estimator<T> for QuatAhrs<T> {
             // block): take the first, and refresh it with the block's last one.
             if !self.state.mag_fresh || self.state.blk_n >= self.coeffs.block_len {
                 flags |= self.update_mag(m);
-            } else if !m.is_usable_direction() {
+            } else if !usable_field(m) {
                 flags |= UpdateFlags::MAG_REJECTED;
             }
         }

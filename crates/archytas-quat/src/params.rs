@@ -109,7 +109,7 @@ impl<T: Real> Default for Params<T> {
             propagation: Propagation::Exact,
             tau_acc: T::lit(3.0),
             tau_mag: T::lit(15.0),
-            correction_period: T::lit(0.05),
+            correction_period: T::lit(0.1),
             bias_period: T::lit(0.2),
             max_dt: T::lit(1.0),
             gyro_range: T::lit(35.0),
