@@ -221,8 +221,8 @@ impl<F: Estimator<f32>> App<F> {
                 moved |= (v as i32 - first[i] as i32).abs() > limit as i32;
             }
         }
-        for i in 0..6 {
-            self.offset[i] = (sum[i] / STARTUP_SAMPLES) as i16;
+        for (o, s) in self.offset.iter_mut().zip(sum) {
+            *o = (s / STARTUP_SAMPLES) as i16;
         }
         // Level and still, the specific force is (0, 0, −1 g): keep that out of the offset.
         self.offset[5] += ACC_COUNTS_PER_G;
