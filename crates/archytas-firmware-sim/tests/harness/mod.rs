@@ -278,10 +278,11 @@ impl Sim {
                     unsafe { ffi::avr_raise_irq(self.uart_in_irq, b as u32) };
                 }
             }
+            let spent = self.cycle() - c_before;
             if let Some(p) = self.profile.as_mut() {
                 let inside = self.s.marks.last().map(|m| m.0 == 3).unwrap_or(false);
                 if inside {
-                    *p.entry(pc_before).or_insert(0) += self.cycle() - c_before;
+                    *p.entry(pc_before).or_insert(0) += spent;
                 }
             }
             if self.cycle() >= next_ms {
