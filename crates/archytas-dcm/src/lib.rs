@@ -113,7 +113,8 @@ pub enum Integration {
     Seed,
     /// Second order: `R ← R·(I + [v]ₓ + ½[v]ₓ²)`, `v = ω·dt` (row-wise `rᵢ + cᵢ + ½ cᵢ × v`
     /// with `cᵢ = rᵢ × v`), then `Normalize`. 27 multiplications more than the seed, no
-    /// division, no transcendental.
+    /// division, no transcendental. Such a step below 0.01 rad is orthonormal to
+    /// `|v|⁴/4 < 3e-9`, so every other one skips `Normalize` (the worst-case step is unchanged).
     SecondOrder,
     /// The exact exponential map (Rodrigues: `sin`, `cos`, `sqrt`, one division).
     Exact,
@@ -393,6 +394,10 @@ pub struct Dcm<T: Real> {
     yaw_aligned: bool,
     mag_ref: MagReference<T>,
     flags: UpdateFlags,
+    /// |ω·dt|² of the last propagation (second order only).
+    last_step2: T,
+    /// Whether the last step skipped `Normalize` (second order only).
+    skipped_normalize: bool,
 }
 
 impl<T: Real> Dcm<T> {
@@ -418,6 +423,8 @@ impl<T: Real> Dcm<T> {
             yaw_aligned: false,
             mag_ref: MagReference::default(),
             flags: UpdateFlags::NONE,
+            last_step2: T::ZERO,
+            skipped_normalize: false,
         };
         f.reset();
         f
@@ -677,6 +684,7 @@ impl<T: Real> Dcm<T> {
         self.dcm = match self.params.integration {
             Integration::Seed => Matrix3::from_rows(r0 + r0.cross(v), r1 + r1.cross(v), r2 + r2.cross(v)),
             Integration::SecondOrder => {
+                self.last_step2 = v.norm_squared();
                 let half_v = v * T::HALF;
                 let step = |r: Vector3<T>| {
                     let c = r.cross(v);
@@ -879,7 +887,16 @@ impl<T: Real> Dcm<T> {
             Some(g) => {
                 let prev = self.dcm;
                 let a = self.matrix_update(g, dt, accel);
-                flags.insert(self.normalize(&prev));
+                // A second-order step below 0.01 rad is orthonormal to |ω dt|⁴/4 < 3e-9: every
+                // other such step skips `Normalize`.
+                let skip = self.params.integration == Integration::SecondOrder
+                    && !self.skipped_normalize
+                    && self.last_step2 < T::lit(1e-4)
+                    && self.dcm.is_finite();
+                self.skipped_normalize = skip;
+                if !skip {
+                    flags.insert(self.normalize(&prev));
+                }
                 a
             }
             None => accel,
@@ -927,5 +944,6 @@ impl<T: Real> Estimator<T> for Dcm<T> {
         self.yaw_aligned = false;
         self.mag_ref = MagReference::default();
         self.flags = UpdateFlags::NONE;
+        self.skipped_normalize = false;
     }
 }
