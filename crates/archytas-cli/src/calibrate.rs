@@ -18,8 +18,11 @@ use std::path::{Path, PathBuf};
 /// Command-line arguments of `archytas calibrate`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CalibrateArgs {
-    /// The log (CSV or CSV.gz in the fixture format).
-    pub log: PathBuf,
+    /// The log (CSV or CSV.gz in the fixture format). Several logs of the same board are pooled
+    /// into one fit (on BROAD a pooled fit is better than each trial's own; see
+    /// `examples/mag_calib_effect.rs`).
+    #[arg(required = true)]
+    pub logs: Vec<PathBuf>,
     /// Write the profile (JSON) here; nothing is written on error.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -202,7 +205,12 @@ pub fn calibrate(log: &Log, args: &CalibrateArgs) -> Calibration {
 pub fn report(log: &Log, c: &Calibration) -> String {
     let mut s = String::new();
     let v = |v: Vector3<f64>, p: usize| format!("({:.p$}, {:.p$}, {:.p$})", v.x, v.y, v.z);
-    let _ = writeln!(s, "{}: {} rows", log.path.display(), log.rows.len());
+    let what = if log.name.contains(" + ") {
+        log.name.clone()
+    } else {
+        log.path.display().to_string()
+    };
+    let _ = writeln!(s, "{what}: {} rows", log.rows.len());
     let _ = writeln!(s, "still windows: {} of {}", c.still_windows.0, c.still_windows.1);
     match &c.gyro {
         Ok(g) => {
@@ -325,13 +333,19 @@ fn write_atomic(out: &Path, text: &str) -> Result<(), String> {
 /// The subcommand: read, fit, report on stdout, write the profile. Errors (bad log with
 /// file:line, unwritable output) come back as the message for exit code 2.
 pub fn command(args: &CalibrateArgs) -> Result<(), String> {
-    let log = log::read_log(&args.log).map_err(|e| e.to_string())?;
+    let mut logs = args.logs.iter().map(|p| log::read_log(p).map_err(|e| e.to_string()));
+    let mut log = logs.next().ok_or("no log given")??;
+    for other in logs {
+        let other = other?;
+        log.name = format!("{} + {}", log.name, other.name);
+        log.rows.extend(other.rows);
+    }
     if log.rows.is_empty() {
-        return Err(format!("{}: no samples", args.log.display()));
+        return Err(format!("{}: no samples", log.path.display()));
     }
     let c = calibrate(&log, args);
     if !c.profile.is_finite() {
-        return Err(format!("{}: calibration is not finite", args.log.display()));
+        return Err(format!("{}: calibration is not finite", log.path.display()));
     }
     print!("{}", report(&log, &c));
     if let Some(out) = &args.out {

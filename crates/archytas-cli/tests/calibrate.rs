@@ -15,7 +15,7 @@ fn fixture() -> PathBuf {
 
 fn args(log: PathBuf, out: Option<PathBuf>) -> CalibrateArgs {
     CalibrateArgs {
-        log,
+        logs: vec![log],
         out,
         window: 0.5,
         gyro_std_max: 0.01,
@@ -208,4 +208,35 @@ fn robust_fit_ignores_a_magnet_near_the_board_for_part_of_the_log() {
         err(&robust)
     );
     assert!(robust.samples < n as u32 - 1000, "{}", robust.samples);
+}
+
+#[test]
+fn several_logs_are_pooled() {
+    let dir = tmpdir("pool");
+    let out = dir.join("pooled.json");
+    let f = fixture();
+    let o = Command::new(env!("CARGO_BIN_EXE_archytas"))
+        .args([
+            "calibrate",
+            f.to_str().unwrap(),
+            f.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = String::from_utf8_lossy(&o.stdout);
+    let rows = read_log(&f).unwrap().rows.len();
+    assert!(report.contains(&format!("{} rows", 2 * rows)), "{report}");
+    // The same log twice: the same hard iron as the log alone (the fit sees each sample twice).
+    let pooled: CalibrationProfile<f64> = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let single = fit_mag(&read_log(&f).unwrap().rows).unwrap();
+    assert!((pooled.mag.offset - single.calibration.offset).norm() < 1e-6);
+    // No log at all is a usage error.
+    let o = Command::new(env!("CARGO_BIN_EXE_archytas"))
+        .args(["calibrate"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }
