@@ -365,6 +365,9 @@ struct MagReference<T> {
     sin_hi: T,
     /// Time since the last accepted sample, s.
     rejected_for: T,
+    /// Band on the squared norm.
+    norm2_lo: T,
+    norm2_hi: T,
 }
 
 /// The seed's DCM filter (seed §5) with optional improvements; see the crate docs.
@@ -579,9 +582,10 @@ impl<T: Real> Dcm<T> {
             return true;
         };
         let r = &mut self.mag_ref;
-        let norm = m.norm();
+        let n2 = m.norm_squared();
         let down = m.dot(self.dcm.row(2));
         if !r.learned {
+            let norm = n2.sqrt();
             if !r.started {
                 r.started = true;
                 r.learn_left = rej.learn_time;
@@ -595,14 +599,44 @@ impl<T: Real> Dcm<T> {
                 let s = (r.sum_down / r.sum_norm).clamp(-T::ONE, T::ONE);
                 let c = (T::ONE - s * s).max(T::ZERO).sqrt();
                 r.sin_dip = s;
-                r.sin_lo = s * self.k.dip_tol_cos - c * self.k.dip_tol_sin;
-                r.sin_hi = s * self.k.dip_tol_cos + c * self.k.dip_tol_sin;
+                let (tc, ts) = (self.k.dip_tol_cos, self.k.dip_tol_sin);
+                // sin(dip ∓ tol), or no bound where dip ∓ tol passes ∓90° (cos < 0).
+                r.sin_lo = if c * tc + s * ts < T::ZERO {
+                    -T::TWO
+                } else {
+                    s * tc - c * ts
+                };
+                r.sin_hi = if c * tc - s * ts < T::ZERO {
+                    T::TWO
+                } else {
+                    s * tc + c * ts
+                };
+                let lo = (r.norm * (T::ONE - rej.norm_tolerance)).max(T::ZERO);
+                let hi = r.norm * (T::ONE + rej.norm_tolerance);
+                r.norm2_lo = lo * lo;
+                r.norm2_hi = hi * hi;
                 r.learned = true;
             }
             return true;
         }
-        let norm_ok = (norm - r.norm).abs() <= rej.norm_tolerance * r.norm;
-        let dip_ok = down >= r.sin_lo * norm && down <= r.sin_hi * norm;
+        // |m| within the band and sin_lo·|m| ≤ m·row₂ ≤ sin_hi·|m|, without the square root.
+        let norm_ok = n2 >= r.norm2_lo && n2 <= r.norm2_hi;
+        let d2 = down * down;
+        let above = |c: T| {
+            if c >= T::ZERO {
+                down >= T::ZERO && d2 >= c * c * n2
+            } else {
+                down >= T::ZERO || d2 <= c * c * n2
+            }
+        };
+        let below = |c: T| {
+            if c >= T::ZERO {
+                down <= T::ZERO || d2 <= c * c * n2
+            } else {
+                down <= T::ZERO && d2 >= c * c * n2
+            }
+        };
+        let dip_ok = above(r.sin_lo) && below(r.sin_hi);
         if norm_ok && dip_ok {
             r.rejected_for = T::ZERO;
             true

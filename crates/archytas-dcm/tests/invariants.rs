@@ -354,3 +354,38 @@ fn time_constant_gains_do_not_depend_on_the_rate() {
         "{slow}"
     );
 }
+
+#[test]
+fn dip_band_near_the_pole_and_the_equator() {
+    // A learned dip of 85° with a ±0.1 rad band must accept a vertical field (90°), and a dip of
+    // 0° must accept ±5° but not ±10°.
+    for (dip_deg, test_deg, accept) in [
+        (85.0, 90.0, true),
+        (85.0, 75.0, false),
+        (0.0, 5.0, true),
+        (0.0, -5.0, true),
+        (0.0, 10.0, false),
+        (-85.0, -90.0, true),
+    ] {
+        let field = |d: f64| {
+            let d = f64::to_radians(d);
+            Vector3::new(40.0 * d.cos(), 0.0, 40.0 * d.sin())
+        };
+        let a = Vector3::new(0.0, 0.0, -G);
+        let mut f = Dcm::<f64>::tuned();
+        for _ in 0..300 {
+            f.update(Vector3::zeros(), a, Some(field(dip_deg)), 0.01);
+        }
+        let fl = f.update(Vector3::zeros(), a, Some(field(test_deg)), 0.01);
+        assert_eq!(
+            !fl.contains(UpdateFlags::MAG_DISTURBED),
+            accept,
+            "{dip_deg} → {test_deg}"
+        );
+        // Norm band ±10 %.
+        let fl = f.update(Vector3::zeros(), a, Some(field(dip_deg) * 1.15), 0.01);
+        assert!(fl.contains(UpdateFlags::MAG_DISTURBED));
+        let fl = f.update(Vector3::zeros(), a, Some(field(dip_deg) * 0.95), 0.01);
+        assert!(!fl.contains(UpdateFlags::MAG_DISTURBED));
+    }
+}
