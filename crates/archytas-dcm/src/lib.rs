@@ -798,7 +798,12 @@ impl<T: Real> Dcm<T> {
                     let (an, ae) = (r0.dot(a), r1.dot(a));
                     let (ln, le) = match self.accel_earth {
                         Some((pn, pe)) => {
-                            let k = (dt * self.k.inv_tau_lp).min(T::ONE);
+                            // The start-up / recovery boost speeds the low-pass up as well.
+                            let k = if boosted {
+                                (dt * self.k.inv_tau_lp * self.params.boost).min(T::ONE)
+                            } else {
+                                (dt * self.k.inv_tau_lp).min(T::ONE)
+                            };
                             (pn + (an - pn) * k, pe + (ae - pe) * k)
                         }
                         None => (an, ae),

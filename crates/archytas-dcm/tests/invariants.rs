@@ -389,3 +389,36 @@ fn dip_band_near_the_pole_and_the_equator() {
         assert!(!fl.contains(UpdateFlags::MAG_DISTURBED));
     }
 }
+
+#[test]
+fn saturation_recovery_speeds_up_the_correction() {
+    // A 2 rad/s roll for 0.5 s read by a gyro saturating at 1 rad/s leaves a 0.5 rad roll error;
+    // the 2 s recovery boost removes it faster than the normal gains.
+    let error_after = |recovery: f64| {
+        let mut p = DcmParams::<f64>::tuned();
+        p.gyro_limit = 1.0;
+        p.saturation_recovery = recovery;
+        p.init_time = 0.0;
+        let mut f = Dcm::new(p);
+        let dt = 0.01;
+        let mut truth = Matrix3::<f64>::identity();
+        for _ in 0..100 {
+            let (a, m) = still_readings(&truth);
+            f.update(Vector3::zeros(), a, Some(m), dt);
+        }
+        for _ in 0..50 {
+            truth = truth.integrate_exact(Vector3::new(2.0, 0.0, 0.0), dt);
+            let (a, m) = still_readings(&truth);
+            f.update(Vector3::new(2.0, 0.0, 0.0), a, Some(m), dt);
+        }
+        for _ in 0..100 {
+            let (a, m) = still_readings(&truth);
+            f.update(Vector3::zeros(), a, Some(m), dt);
+        }
+        let q = archytas_math::UnitQuaternion::from_rotation_matrix(&truth).unwrap();
+        f.quaternion().angle_to(&q)
+    };
+    let (with, without) = (error_after(2.0), error_after(0.0));
+    assert!(with < 0.5 * without, "{with} vs {without}");
+    assert!(without > 0.2, "{without}");
+}
