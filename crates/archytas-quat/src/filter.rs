@@ -57,15 +57,15 @@ pub struct MagState<T> {
 /// back with [`QuatAhrs::set_state`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State<T> {
-    /// Strapdown quaternion, body → almost-inertial frame S (gyro only, bias removed).
-    pub q_gyro: Quaternion<T>,
-    /// Inclination correction, S → 6D earth frame (vertical correct, heading arbitrary).
-    pub q_incl: UnitQuaternion<T>,
-    /// Heading correction `R_z(δ)` about the NED down axis, 6D earth → NED.
+    /// The attitude, body → NED: the bias-corrected gyro integrated at every sample, corrected
+    /// (multiplied on the left) at the end of each block. Between corrections NED is an
+    /// almost-inertial frame (only the gyro moves the estimate).
+    pub q: Quaternion<T>,
+    /// All heading corrections applied so far, `R_z(δ)` about the NED down axis (the 6D
+    /// attitude is `R_z(δ)⁻¹ ⊗ q`).
     pub q_head: UnitQuaternion<T>,
-    /// Cached `R_z(δ) ⊗ q_incl`.
-    pub q_corr: UnitQuaternion<T>,
-    /// Accelerometer low-pass in S.
+    /// Accelerometer low-pass, NED; rotated with every correction so that it stays the same
+    /// physical vector (equivalent to filtering in the strapdown frame).
     pub acc_lp: LowPassVec<T>,
     /// Low-pass of the body → 6D earth rotation matrix (motion bias estimation), rows as vectors.
     pub r_lp: [LowPassVec<T>; 3],
@@ -98,7 +98,7 @@ pub struct State<T> {
     pub mag: MagState<T>,
     /// Latest magnetometer sample (body frame), awaiting the next correction.
     pub mag_body: Vector3<T>,
-    /// The strapdown attitude when it arrived (to bring it into S).
+    /// The attitude when it arrived (to bring it into NED).
     pub mag_q: UnitQuaternion<T>,
     /// Whether `mag_body` is new.
     pub mag_fresh: bool,
@@ -121,15 +121,15 @@ pub struct State<T> {
     last_mag_used: bool,
     mag_processed: bool,
     pending: UpdateFlags,
+    status: UpdateFlags,
+    mag_status: UpdateFlags,
 }
 
 impl<T: Real> State<T> {
     fn new(p0: T) -> Self {
         Self {
-            q_gyro: Quaternion::identity(),
-            q_incl: UnitQuaternion::identity(),
+            q: Quaternion::identity(),
             q_head: UnitQuaternion::identity(),
-            q_corr: UnitQuaternion::identity(),
             acc_lp: LowPassVec::default(),
             r_lp: [LowPassVec::default(); 3],
             rb_lp: LowPassVec::default(),
@@ -164,6 +164,8 @@ impl<T: Real> State<T> {
             last_mag_used: false,
             mag_processed: false,
             pending: UpdateFlags::NONE,
+            status: UpdateFlags::INITIALISING,
+            mag_status: UpdateFlags::NONE,
         }
     }
 }
@@ -395,43 +397,43 @@ impl<T: Real> QuatAhrs<T> {
         }
     }
 
-    /// The strapdown quaternion as a unit quaternion.
+    /// The attitude as a unit quaternion.
     #[inline]
-    fn gyro_unit(&self) -> UnitQuaternion<T> {
+    fn attitude(&self) -> UnitQuaternion<T> {
         match self.params.propagation {
-            Propagation::Exact => UnitQuaternion::new_unchecked(self.state.q_gyro),
-            Propagation::Seed => UnitQuaternion::try_new(self.state.q_gyro).unwrap_or_default(),
+            Propagation::Exact => UnitQuaternion::new_unchecked(self.state.q),
+            Propagation::Seed => UnitQuaternion::try_new(self.state.q).unwrap_or_default(),
         }
     }
 
     /// The raw strapdown quaternion's norm `|q|` (1 up to rounding in exact mode; kept near 1
     /// by the ε term of eq. 3.26–3.27 in seed mode).
     pub fn strapdown_norm(&self) -> T {
-        self.state.q_gyro.norm()
+        self.state.q.norm()
     }
 
     /// The 6D attitude (body → NED up to heading): gyro and accelerometer only.
     pub fn quaternion_6d(&self) -> UnitQuaternion<T> {
-        self.state.q_incl * self.gyro_unit()
+        self.state.q_head.inverse() * self.attitude()
     }
 
     /// Gyroscope step: `gyro` body rate (rad/s), `dt` (s) since the previous sample. Runs the
     /// pending correction block first when it is complete. Call before
     /// [`update_acc`](Self::update_acc) and [`update_mag`](Self::update_mag) of the same sample.
     pub fn update_gyro(&mut self, gyro: Vector3<T>, dt: T) -> UpdateFlags {
-        let mut flags = core::mem::take(&mut self.state.pending);
         if !dt_is_valid(dt, self.params.max_dt) {
-            flags.insert(UpdateFlags::DT_REJECTED);
-            return flags;
+            return UpdateFlags::DT_REJECTED;
         }
+        let mut flags = UpdateFlags::NONE;
         let rel = (dt - self.coeffs.dt).abs();
         if rel > self.coeffs.dt * T::lit(0.01) {
             self.correct();
             self.coeffs = Coefficients::new(&self.params, dt);
+            flags = core::mem::take(&mut self.state.pending);
         } else if self.state.blk_n >= self.coeffs.block_len {
             self.correct();
+            flags = core::mem::take(&mut self.state.pending);
         }
-        flags |= core::mem::take(&mut self.state.pending);
         let s = &mut self.state;
         s.blk_n += 1;
         s.blk_time += dt;
@@ -454,24 +456,24 @@ impl<T: Real> QuatAhrs<T> {
         let w = g - s.bias.bias;
         match self.params.propagation {
             Propagation::Exact => {
-                let q = s.q_gyro * exp_map(w * dt);
+                let q = s.q * exp_map(w * dt);
                 // One Newton step towards |q| = 1 (no square root): q (3 − |q|²) / 2.
                 let q = q.scale((T::lit(3.0) - q.norm_squared()) * T::HALF);
                 if q.is_finite() {
-                    s.q_gyro = q;
+                    s.q = q;
                 } else {
                     flags.insert(UpdateFlags::STATE_RECOVERED);
                 }
             }
             Propagation::Seed => {
-                let q = s.q_gyro.integrate_seed(w, dt);
+                let q = s.q.integrate_seed(w, dt);
                 let n2 = q.norm_squared();
                 if n2.is_finite() && n2 > T::lit(0.25) && n2 < T::lit(4.0) {
-                    s.q_gyro = q;
+                    s.q = q;
                 } else {
                     // A step far too large for a first-order scheme: fall back to the exact one.
-                    let q = UnitQuaternion::try_new(s.q_gyro).unwrap_or_default().integrate(w, dt);
-                    s.q_gyro = q.quaternion();
+                    let q = UnitQuaternion::try_new(s.q).unwrap_or_default().integrate(w, dt);
+                    s.q = q.quaternion();
                     flags.insert(UpdateFlags::STATE_RECOVERED);
                 }
             }
@@ -486,7 +488,7 @@ impl<T: Real> QuatAhrs<T> {
         if !(n2 > T::EPSILON * T::EPSILON && n2 <= self.params.acc_max * self.params.acc_max) {
             return UpdateFlags::ACCEL_REJECTED;
         }
-        let q = self.gyro_unit();
+        let q = self.attitude();
         let s = &mut self.state;
         let d = (acc - s.rest_acc_ref).norm_squared();
         if d > s.acc_dev_max {
@@ -504,7 +506,7 @@ impl<T: Real> QuatAhrs<T> {
             return UpdateFlags::MAG_REJECTED;
         }
         // Only a copy here; normalisation and rotation run once per correction block.
-        self.state.mag_q = self.gyro_unit();
+        self.state.mag_q = self.attitude();
         let s = &mut self.state;
         s.mag_body = mag;
         s.mag_fresh = true;
@@ -518,7 +520,7 @@ impl<T: Real> QuatAhrs<T> {
         }
         let p = self.params;
         let k = self.coeffs;
-        let q_gyro = self.gyro_unit();
+        let seed = self.params.propagation == Propagation::Seed;
         let s = &mut self.state;
         let block_time = s.blk_time;
         let startup = s.blocks < k.startup_blocks;
@@ -558,6 +560,7 @@ impl<T: Real> QuatAhrs<T> {
         // Inclination correction from the low-passed accelerometer in S.
         s.last_acc_used = false;
         let mut corr_rate = None;
+        let mut acc_dq = None;
         if have_acc {
             let a_s = s.acc_sum_s * (T::ONE / T::lit(s.acc_n as f64));
             if startup {
@@ -569,7 +572,7 @@ impl<T: Real> QuatAhrs<T> {
             } else {
                 s.acc_lp.step(a_s, &k.acc_lp);
             }
-            if let Some(a6) = s.q_incl.rotate(s.acc_lp.y).try_normalize() {
+            if let Some(a6) = s.acc_lp.y.try_normalize() {
                 // Shortest rotation taking a6 to "up" (0, 0, −1) in NED.
                 let w = T::ONE - a6.z;
                 let dq = if w > T::lit(1e-6) {
@@ -578,8 +581,17 @@ impl<T: Real> QuatAhrs<T> {
                     Quaternion::new(T::ZERO, T::ONE, T::ZERO, T::ZERO)
                 };
                 if let Some(dq) = UnitQuaternion::try_new(dq) {
-                    if let Some(q) = renormalized((dq * s.q_incl).quaternion()) {
-                        s.q_incl = q;
+                    let q = dq.quaternion() * s.q;
+                    let q = if seed {
+                        Some(q)
+                    } else {
+                        renormalized(q).map(|u| u.quaternion())
+                    };
+                    if let Some(q) = q {
+                        s.q = q;
+                        s.acc_lp.y = dq.rotate(s.acc_lp.y);
+                        s.acc_lp.v = dq.rotate(s.acc_lp.v);
+                        acc_dq = Some(dq);
                         s.last_acc_corr = dq;
                         s.last_acc_used = true;
                         // Correction rate (rad/s) about the horizontal axes, small-angle.
@@ -595,8 +607,12 @@ impl<T: Real> QuatAhrs<T> {
             // `R` (body → 6D earth) and `R b̂` low-passed like the accelerometer, at the rate of
             // the bias updates (the Kalman update needs them only then).
             if first || s.bias_blocks + 1 >= k.bias_blocks {
-                let q6 = s.q_incl * q_gyro;
-                let r = rows(&q6);
+                let q_now = if seed {
+                    UnitQuaternion::try_new(s.q).unwrap_or_default()
+                } else {
+                    UnitQuaternion::new_unchecked(s.q)
+                };
+                let r = rows(&q_now);
                 let rb = Vector3::new(r[0].dot(s.bias.bias), r[1].dot(s.bias.bias), r[2].dot(s.bias.bias));
                 if first {
                     for (lp, row) in s.r_lp.iter_mut().zip(r) {
@@ -660,8 +676,12 @@ impl<T: Real> QuatAhrs<T> {
             s.mag_fresh = false;
             let period = s.mag_period;
             s.mag_period = T::ZERO;
-            // Unit field direction in the 6D earth frame; dip positive down.
-            let m6 = (s.q_incl * s.mag_q).rotate(dir);
+            // Unit field direction in NED (with this block's inclination correction); dip
+            // positive down.
+            let mut m6 = s.mag_q.rotate(dir);
+            if let Some(dq) = acc_dq {
+                m6 = dq.rotate(m6);
+            }
             let dip = atan2_fast(m6.z, (m6.x * m6.x + m6.y * m6.y).sqrt());
             let m = &mut s.mag;
             let learning = m.count < k.startup_blocks.max(1);
@@ -749,34 +769,42 @@ impl<T: Real> QuatAhrs<T> {
                 gain = gain.max(T::ONE / cnt);
             }
             if m6.x != T::ZERO || m6.y != T::ZERO {
-                // Horizontal field after the current heading correction; it should point north.
-                let h = s.q_head.quaternion();
-                let (c, sn) = (h.w * h.w - h.z * h.z, T::TWO * h.w * h.z);
-                let (mx, my) = (c * m6.x - sn * m6.y, sn * m6.x + c * m6.y);
-                let err = -atan2_fast(my, mx);
+                // The horizontal field should point north.
+                let err = -atan2_fast(m6.y, m6.x);
                 let step = err * gain;
                 if gain > T::ZERO {
+                    let turn = turn_heading(&UnitQuaternion::identity(), step);
                     s.q_head = turn_heading(&s.q_head, step);
+                    let q = turn.quaternion() * s.q;
+                    s.q = if seed {
+                        q
+                    } else {
+                        renormalized(q).map(|u| u.quaternion()).unwrap_or(s.q)
+                    };
+                    s.acc_lp.y = turn.rotate(s.acc_lp.y);
+                    s.acc_lp.v = turn.rotate(s.acc_lp.v);
                 }
                 s.last_mag_corr = step;
                 s.last_mag_used = gain > T::ZERO;
             }
         }
 
-        s.q_corr = s.q_head * s.q_incl;
         s.blocks = s.blocks.saturating_add(1);
 
         // Never let a non-finite value survive.
-        let ok = s.q_corr.quaternion().is_finite()
+        let ok = s.q.is_finite()
+            && s.q_head.quaternion().is_finite()
             && s.acc_lp.y.is_finite()
             && s.acc_lp.v.is_finite()
             && s.bias.bias.is_finite()
             && s.mag.norm.is_finite()
             && s.mag.dip.is_finite();
         if !ok {
-            let keep_gyro = s.q_gyro;
+            let keep = s.q;
             *s = State::new(k.bias_p0);
-            s.q_gyro = keep_gyro;
+            if let Some(q) = UnitQuaternion::try_new(keep) {
+                s.q = q.quaternion();
+            }
             s.pending = UpdateFlags::STATE_RECOVERED;
         }
 
@@ -789,53 +817,47 @@ impl<T: Real> QuatAhrs<T> {
         s.acc_sum_s = Vector3::zeros();
         s.acc_sum_body = Vector3::zeros();
         s.acc_dev_max = T::ZERO;
+        self.set_status_flags();
     }
 
-    /// Flags describing the current state (rest, disturbance, start-up).
-    fn status_flags(&self) -> UpdateFlags {
+    /// Flags describing the state after a correction block (rest, disturbance, start-up), and
+    /// those added to updates with a magnetometer sample (`MAG_IGNORED`).
+    fn set_status_flags(&mut self) {
+        let s = &mut self.state;
         let mut f = UpdateFlags::NONE;
-        if self.state.rest {
+        if s.rest {
             f.insert(UpdateFlags::REST);
         }
-        if self.state.mag.disturbed {
+        if s.mag.disturbed {
             f.insert(UpdateFlags::MAG_DISTURBED);
         }
-        if self.state.blocks < self.coeffs.startup_blocks {
+        if s.blocks < self.coeffs.startup_blocks {
             f.insert(UpdateFlags::INITIALISING);
         }
-        f
+        s.status = f;
+        s.mag_status = if s.mag.disturbed || (s.mag_processed && !s.last_mag_used) {
+            UpdateFlags::MAG_IGNORED
+        } else {
+            UpdateFlags::NONE
+        };
     }
 }
 
 impl<T: Real> Estimator<T> for QuatAhrs<T> {
     fn update(&mut self, gyro: Vector3<T>, accel: Vector3<T>, mag: Option<Vector3<T>>, dt: T) -> UpdateFlags {
-        let mut flags = self.update_gyro(gyro, dt);
+        let flags = self.update_gyro(gyro, dt);
         if flags.contains(UpdateFlags::DT_REJECTED) {
-            return flags | self.status_flags();
+            return flags | self.state.status;
         }
-        flags |= self.update_acc(accel);
+        let mut flags = flags | self.update_acc(accel) | self.state.status;
         if let Some(m) = mag {
-            // One magnetometer sample per block is enough (the heading correction runs once per
-            // block): take the first, and refresh it with the block's last one.
-            if !self.state.mag_fresh || self.state.blk_n >= self.coeffs.block_len {
-                flags |= self.update_mag(m);
-            } else if !usable_field(m) {
-                flags |= UpdateFlags::MAG_REJECTED;
-            }
+            flags |= self.update_mag(m) | self.state.mag_status;
         }
-        let s = &self.state;
-        if (s.mag.disturbed || (s.mag_processed && !s.last_mag_used)) && mag.is_some() {
-            flags.insert(UpdateFlags::MAG_IGNORED);
-        }
-        flags | self.status_flags()
+        flags
     }
 
     fn quaternion(&self) -> UnitQuaternion<T> {
-        let q = self.state.q_corr * self.gyro_unit();
-        match self.params.propagation {
-            Propagation::Exact => q,
-            Propagation::Seed => UnitQuaternion::try_new(q.quaternion()).unwrap_or_default(),
-        }
+        self.attitude()
     }
 
     fn reset(&mut self) {

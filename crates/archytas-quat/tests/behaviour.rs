@@ -146,8 +146,9 @@ fn heading_is_held_through_a_detected_magnetic_disturbance() {
     for i in 0..3000 {
         let m = dist.rotate(mag(&truth)) * 1.6;
         let fl = f.update(Vector3::zeros(), specific_force(&truth), Some(m), 0.01);
-        // The current norm and dip are low-passed with 50 ms: flagged from the 5th sample on.
-        if i >= 5 {
+        // Corrections run on 0.1 s blocks: flagged from the first block end on (and the
+        // heading is gated on the raw field from that same block).
+        if i >= 10 {
             detected &= fl.contains(UpdateFlags::MAG_DISTURBED) && fl.contains(UpdateFlags::MAG_IGNORED);
         }
     }

@@ -113,7 +113,7 @@ proptest! {
         let mut flagged_all = true;
         for i in 0..3000 {
             let fl = f.update(Vector3::zeros(), specific_force(&q), Some(bad), dt);
-            if i >= 5 {
+            if i >= 10 {
                 flagged_all &= fl.contains(UpdateFlags::MAG_DISTURBED);
             }
         }
