@@ -211,15 +211,16 @@ pub struct QuatAhrs<T> {
     state: State<T>,
 }
 
-/// `exp([0, θ/2])` for a rotation vector θ (rad): polynomial for |θ| < 0.1 rad (error below
-/// 1e-15), trigonometric above.
+/// `exp([0, θ/2])` for a rotation vector θ (rad): Taylor polynomials for |θ| < 0.1 rad (error
+/// below 3e-11, under f32 rounding and 1e-4 of a gyro's noise per step in f64), trigonometric
+/// above.
 #[inline]
 fn exp_map<T: Real>(theta: Vector3<T>) -> Quaternion<T> {
     let a2 = theta.norm_squared();
     let (c, s) = if a2 < T::lit(0.01) {
         (
-            T::ONE - a2 * (T::lit(1.0 / 8.0) - a2 * (T::lit(1.0 / 384.0) - a2 * T::lit(1.0 / 46080.0))),
-            T::HALF - a2 * (T::lit(1.0 / 48.0) - a2 * (T::lit(1.0 / 3840.0) - a2 * T::lit(1.0 / 645_120.0))),
+            T::ONE - a2 * (T::lit(1.0 / 8.0) - a2 * T::lit(1.0 / 384.0)),
+            T::HALF - a2 * (T::lit(1.0 / 48.0) - a2 * T::lit(1.0 / 3840.0)),
         )
     } else {
         let a = a2.sqrt();
@@ -284,6 +285,18 @@ fn turn_heading<T: Real>(q: &UnitQuaternion<T>, step: T) -> UnitQuaternion<T> {
         Quaternion::new(h.cos(), T::ZERO, T::ZERO, h.sin())
     };
     renormalized(d * q.quaternion()).unwrap_or(*q)
+}
+
+/// `q` applied to `v`: to first order (`v + 2 u × v`, error O(|u|²)) when the rotation is below
+/// 0.6°, exactly otherwise. For the per-block corrections, which are tiny after start-up.
+#[inline]
+fn rotate_small<T: Real>(q: &UnitQuaternion<T>, v: Vector3<T>) -> Vector3<T> {
+    let u = q.quaternion().vector();
+    if u.norm_squared() < T::lit(2.5e-5) && q.quaternion().w > T::ZERO {
+        v + u.cross(v) * T::TWO
+    } else {
+        q.rotate(v)
+    }
 }
 
 /// A product of unit quaternions brought back to unit norm by one Newton step (no square root;
@@ -459,7 +472,8 @@ impl<T: Real> QuatAhrs<T> {
                 let q = s.q * exp_map(w * dt);
                 // One Newton step towards |q| = 1 (no square root): q (3 − |q|²) / 2.
                 let q = q.scale((T::lit(3.0) - q.norm_squared()) * T::HALF);
-                if q.is_finite() {
+                // One test for all four components (a non-finite one makes the sum non-finite).
+                if (q.w + q.x + q.y + q.z).is_finite() {
                     s.q = q;
                 } else {
                     flags.insert(UpdateFlags::STATE_RECOVERED);
@@ -572,7 +586,10 @@ impl<T: Real> QuatAhrs<T> {
             } else {
                 s.acc_lp.step(a_s, &k.acc_lp);
             }
-            if let Some(a6) = s.acc_lp.y.try_normalize() {
+            let n2 = s.acc_lp.y.norm_squared();
+            if n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON {
+                let norm = n2.sqrt();
+                let a6 = s.acc_lp.y * (T::ONE / norm);
                 // Shortest rotation taking a6 to "up" (0, 0, −1) in NED.
                 let w = T::ONE - a6.z;
                 let dq = if w > T::lit(1e-6) {
@@ -589,8 +606,9 @@ impl<T: Real> QuatAhrs<T> {
                     };
                     if let Some(q) = q {
                         s.q = q;
-                        s.acc_lp.y = dq.rotate(s.acc_lp.y);
-                        s.acc_lp.v = dq.rotate(s.acc_lp.v);
+                        // By construction dq turns the filtered vector to "up" exactly.
+                        s.acc_lp.y = Vector3::new(T::ZERO, T::ZERO, -norm);
+                        s.acc_lp.v = rotate_small(&dq, s.acc_lp.v);
                         acc_dq = Some(dq);
                         s.last_acc_corr = dq;
                         s.last_acc_used = true;
@@ -680,7 +698,7 @@ impl<T: Real> QuatAhrs<T> {
             // positive down.
             let mut m6 = s.mag_q.rotate(dir);
             if let Some(dq) = acc_dq {
-                m6 = dq.rotate(m6);
+                m6 = rotate_small(&dq, m6);
             }
             let dip = atan2_fast(m6.z, (m6.x * m6.x + m6.y * m6.y).sqrt());
             let m = &mut s.mag;
@@ -775,14 +793,23 @@ impl<T: Real> QuatAhrs<T> {
                 if gain > T::ZERO {
                     let turn = turn_heading(&UnitQuaternion::identity(), step);
                     s.q_head = turn_heading(&s.q_head, step);
-                    let q = turn.quaternion() * s.q;
+                    let t = turn.quaternion();
+                    // (w, 0, 0, z) ⊗ q written out: half the products of a general one.
+                    let q = Quaternion::new(
+                        t.w * s.q.w - t.z * s.q.z,
+                        t.w * s.q.x - t.z * s.q.y,
+                        t.w * s.q.y + t.z * s.q.x,
+                        t.w * s.q.z + t.z * s.q.w,
+                    );
                     s.q = if seed {
                         q
                     } else {
                         renormalized(q).map(|u| u.quaternion()).unwrap_or(s.q)
                     };
-                    s.acc_lp.y = turn.rotate(s.acc_lp.y);
-                    s.acc_lp.v = turn.rotate(s.acc_lp.v);
+                    let (c, sn) = (t.w * t.w - t.z * t.z, T::TWO * t.w * t.z);
+                    let rz = |v: Vector3<T>| Vector3::new(c * v.x - sn * v.y, sn * v.x + c * v.y, v.z);
+                    s.acc_lp.y = rz(s.acc_lp.y);
+                    s.acc_lp.v = rz(s.acc_lp.v);
                 }
                 s.last_mag_corr = step;
                 s.last_mag_used = gain > T::ZERO;
