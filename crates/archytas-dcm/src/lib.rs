@@ -108,8 +108,10 @@ pub enum YawSource {
 /// How the DCM is propagated over one step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Integration {
-    /// The seed's first-order `R ← R + R·[ω·dt]ₓ` then `Normalize`: a step of angle `φ`
-    /// becomes a rotation by ≈ `atan φ` (an error of ≈ φ³/3 per step).
+    /// The seed's first-order `R ← R + R·[ω·dt]ₓ` then `Normalize`. About a body axis a step of
+    /// angle `φ` becomes a rotation by `atan φ` (φ³/3 short); about other axes the row-wise
+    /// `Normalize` is not the nearest rotation and the step errs by ≈ φ²/4 (a relative error
+    /// ≈ φ/4 of the angle turned: 0.4 % at 1.8 rad/s and 100 Hz).
     Seed,
     /// Second order: `R ← R·(I + [v]ₓ + ½[v]ₓ²)`, `v = ω·dt` (row-wise `rᵢ + cᵢ + ½ cᵢ × v`
     /// with `cᵢ = rᵢ × v`), then `Normalize`. 27 multiplications more than the seed, no
