@@ -94,11 +94,11 @@ pub struct Coefficients<T> {
     pub block_len: u32,
     /// Nominal block duration `block_len · dt` (s).
     pub block_dt: T,
-    /// Accelerometer low-pass in the strapdown frame, per block.
+    /// Accelerometer low-pass (NED, rotated with the corrections), per block.
     pub acc_lp: LowPass2Coeffs<T>,
     /// Accelerometer low-pass while at rest, per block.
     pub acc_lp_rest: LowPass2Coeffs<T>,
-    /// Bias-estimator low-pass of `R` and `R b̂` (same time constant as the accelerometer).
+    /// Gain per block of the first-order low-pass giving the rest-detection references.
     pub rest_ref_gain: T,
     /// Blocks per bias Kalman update (≥ 1).
     pub bias_blocks: u32,

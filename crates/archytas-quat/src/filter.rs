@@ -571,7 +571,7 @@ impl<T: Real> QuatAhrs<T> {
             s.rest = false;
         }
 
-        // Inclination correction from the low-passed accelerometer in S.
+        // Inclination correction from the low-passed accelerometer (NED, almost inertial).
         s.last_acc_used = false;
         let mut corr_rate = None;
         let mut acc_dq = None;

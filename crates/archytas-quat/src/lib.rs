@@ -2,25 +2,45 @@
 //!
 //! Structure (frames: body FRD, earth NED, attitude `q` rotating body vectors into NED):
 //!
-//! - **Strapdown**: the bias-corrected gyro is integrated into `q_gyro` (body → an almost
-//!   inertial frame S), by the exact exponential map or by the seed's eq. 3.26–3.27
-//!   ([`Propagation`]).
-//! - **Inclination**: the accelerometer is rotated into S and low-passed there (2nd-order
-//!   Butterworth, `tau_acc`), so linear accelerations average out instead of tilting the
-//!   estimate; the filtered vector is rotated into the 6D earth frame by `q_incl` and `q_incl`
-//!   is corrected by the shortest rotation that makes it vertical.
-//! - **Heading**: the magnetometer is brought into the 6D earth frame and its horizontal
-//!   direction corrects an offset `δ` about the vertical only (`tau_mag`), never the tilt.
-//!   Magnetic disturbances are detected by field norm and dip against a reference learned at
-//!   start, rejected for a while, and a new homogeneous field is accepted after a sustained
-//!   change.
-//! - **Bias**: a 3-state Kalman filter (bias and covariance, rad/s) fed by the gyro at rest and by
-//!   the inclination correction rate in motion.
-//! - **Blocks**: the gyro and accelerometer are processed at every sample; the corrections run
-//!   on block means every `correction_period` seconds (0: every sample).
+//! - **Strapdown**: the bias-corrected gyro is integrated into `q` at every sample, by the exact
+//!   exponential map or by the seed's eq. 3.26–3.27 ([`Propagation`]). Between corrections NED
+//!   is then an almost-inertial frame: only the gyro moves the estimate.
+//! - **Blocks**: the accelerometer is rotated into NED and summed at every sample; every
+//!   `correction_period` (0.1 s) the corrections run on the block means and `q` is corrected by
+//!   a multiplication on the left.
+//! - **Inclination**: the NED accelerometer is low-passed (2nd-order Butterworth, `tau_acc`,
+//!   exact discretisation), so linear accelerations average out instead of tilting the estimate;
+//!   `q` is corrected by the shortest rotation that makes the filtered vector vertical, and the
+//!   filter state is rotated with every correction (so this equals filtering in the strapdown
+//!   frame, VQF's "almost inertial" frame, without a second quaternion).
+//! - **Heading**: the magnetometer is brought into NED and its horizontal direction turns `q`
+//!   about the vertical only (`tau_mag`, `tau_mag_rest` at rest), never the tilt. Magnetic
+//!   disturbances are detected by field norm and dip against a reference learned at start-up,
+//!   rejected (the heading is held on the gyro) up to `mag_max_rejection_time`, and a new
+//!   homogeneous field is accepted after `mag_new_time` of sustained change while moving.
+//! - **Bias**: a 3-state Kalman filter (bias and covariance, rad/s) fed by the mean gyro at rest
+//!   and, in motion, by the inclination correction rate compared with low-passed `R` and `R b̂`;
+//!   one update per `bias_period`.
+//! - **Start-up**: the first `startup_time` seconds use a running mean for the accelerometer and
+//!   a heading gain of at least 1/N, so the first sample already aligns the attitude.
 //!
-//! Output: `q = R_z(δ) ⊗ q_incl ⊗ q_gyro`; Euler angles by eq. 3.28 through the core
-//! (gimbal lock defined there).
+//! Output: [`Estimator::quaternion`](archytas_math::Estimator::quaternion) is `q` itself (no work
+//! per call); [`QuatAhrs::quaternion_6d`] removes the accumulated heading correction; Euler
+//! angles by eq. 3.28 through the core (gimbal lock defined there). Multi-rate use:
+//! [`QuatAhrs::update_gyro`], [`QuatAhrs::update_acc`] (may be skipped), [`QuatAhrs::update_mag`]
+//! (any lower rate), in that order per sample. Bad input is rejected or clamped and reported in
+//! [`UpdateFlags`](archytas_math::UpdateFlags); the state never becomes non-finite.
+//!
+//! ```
+//! use archytas_math::{Estimator, Vector3};
+//! use archytas_quat::{Params, QuatAhrs};
+//! let mut f = QuatAhrs::<f32>::new(Params::default(), 0.01);
+//! for _ in 0..500 {
+//!     // Level, still, facing north: specific force "up", field north and down.
+//!     f.update(Vector3::zeros(), Vector3::new(0.0, 0.0, -9.81), Some(Vector3::new(20.0, 0.0, 44.0)), 0.01);
+//! }
+//! assert!(f.quaternion().angle() < 1e-3);
+//! ```
 
 #![no_std]
 #![deny(missing_docs)]

@@ -21,7 +21,7 @@ pub struct Params<T> {
     /// Gyro propagation scheme.
     pub propagation: Propagation,
     /// Time constant (s) of the 2nd-order Butterworth low-pass applied to the accelerometer in
-    /// the almost-inertial strapdown frame (cut-off `√2 / (2π τ)` Hz).
+    /// the almost-inertial frame (NED between corrections; cut-off `√2 / (2π τ)` Hz).
     pub tau_acc: T,
     /// Time constant (s) of the heading (magnetometer) correction.
     pub tau_mag: T,
