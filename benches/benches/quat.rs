@@ -85,9 +85,9 @@ fn madgwick<T: Real + na::RealField + Copy>(
         b.iter(|| {
             for (w, a, h) in &nv {
                 let r = if with_mag {
-                    m.update(black_box(w), black_box(a), black_box(h)).map(|q| *q)
+                    m.update(black_box(w), black_box(a), black_box(h)).copied()
                 } else {
-                    m.update_imu(black_box(w), black_box(a)).map(|q| *q)
+                    m.update_imu(black_box(w), black_box(a)).copied()
                 };
                 let _ = black_box(r);
             }

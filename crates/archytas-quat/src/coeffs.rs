@@ -96,8 +96,6 @@ pub struct Coefficients<T> {
     pub block_dt: T,
     /// Accelerometer low-pass (NED, rotated with the corrections), per block.
     pub acc_lp: LowPass2Coeffs<T>,
-    /// Accelerometer low-pass while at rest, per block.
-    pub acc_lp_rest: LowPass2Coeffs<T>,
     /// Gain per block of the first-order low-pass giving the rest-detection references.
     pub rest_ref_gain: T,
     /// Blocks per bias Kalman update (≥ 1).
@@ -140,11 +138,6 @@ impl<T: Real> Coefficients<T> {
         };
         let block_len = (ratio + T::HALF).floor().to_f64().clamp(1.0, 10_000.0) as u32;
         let block_dt = dt * T::lit(block_len as f64);
-        let tau_rest = if p.tau_acc_rest > T::ZERO {
-            p.tau_acc_rest
-        } else {
-            p.tau_acc
-        };
         let bias_ratio = if p.bias_period > block_dt {
             p.bias_period / block_dt
         } else {
@@ -160,7 +153,6 @@ impl<T: Real> Coefficients<T> {
             block_len,
             block_dt,
             acc_lp: LowPass2Coeffs::new(p.tau_acc, block_dt),
-            acc_lp_rest: LowPass2Coeffs::new(tau_rest, block_dt),
             rest_ref_gain: first_order_gain(block_dt, p.rest_filter_tau),
             bias_blocks,
             bias_dt,

@@ -581,8 +581,6 @@ impl<T: Real> QuatAhrs<T> {
                 let n = T::lit((s.blocks + 1) as f64);
                 s.acc_lp.y += (a_s - s.acc_lp.y) / n;
                 s.acc_lp.v = Vector3::zeros();
-            } else if s.rest {
-                s.acc_lp.step(a_s, &k.acc_lp_rest);
             } else {
                 s.acc_lp.step(a_s, &k.acc_lp);
             }

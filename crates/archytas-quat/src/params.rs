@@ -74,9 +74,6 @@ pub struct Params<T> {
     pub rest_min_time: T,
     /// Rest detection: time constant (s) of the reference low-pass.
     pub rest_filter_tau: T,
-    /// Time constant (s) of the accelerometer low-pass while at rest (no linear acceleration,
-    /// so the accelerometer can be trusted more). Negative: use `tau_acc`.
-    pub tau_acc_rest: T,
 
     /// Time constant (s) of the heading correction while at rest. Negative: use `tau_mag`.
     pub tau_mag_rest: T,
@@ -129,7 +126,6 @@ impl<T: Real> Default for Params<T> {
             rest_acc_th: T::lit(0.5),
             rest_min_time: T::lit(1.5),
             rest_filter_tau: T::lit(0.5),
-            tau_acc_rest: T::lit(-1.0),
             tau_mag_rest: T::lit(5.0),
             mag_norm_th: T::lit(0.1),
             mag_dip_th: deg(10.0),
