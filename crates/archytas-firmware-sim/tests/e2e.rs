@@ -428,3 +428,89 @@ fn quat_update_cycles_atmega2560() {
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../archytas-firmware/target/sim-report-quat.txt");
     let _ = std::fs::write(out, s);
 }
+
+/// The magnetometer calibration mode on the real ELF: a corrupt EEPROM profile is ignored with a
+/// message, `c` … `c` over the UART fits the hard iron while the field turns in all directions,
+/// the AVR's EEPROM then holds the profile with a valid checksum, and the next boot loads it.
+fn magnetometer_calibration(mcu: Mcu) {
+    let mut bad = vec![0xFFu8; 64];
+    bad[..18].copy_from_slice(&profile().to_bytes());
+    bad[9] ^= 0x40;
+    let mut sim = Sim::new(mcu, MinImu9Sim::v2(), Some(&bad));
+    let hard = Vector3::new(12.0f64, -7.0, 5.0);
+    let (start, stop) = (1.3, 21.3);
+    let (mut sent_start, mut sent_stop) = (false, false);
+    sim.run_until(((stop + 0.3) * F_CPU as f64) as u64, |s, t| {
+        let m = if (start..stop).contains(&t) {
+            let q = UnitQuaternion::from_rotation_vector(Vector3::new(0.0, 0.0, 2.3 * t))
+                * UnitQuaternion::from_rotation_vector(Vector3::new(0.37 * t, 0.0, 0.0));
+            q.inverse_rotate(Vector3::new(45.0, 0.0, 0.0)) + hard
+        } else {
+            Vector3::from_array(FIELD_NED)
+        };
+        let f = Vector3::new(0.0, 0.0, -archytas_math::STANDARD_GRAVITY as f32);
+        s.board
+            .set_board_motion(Mounting::Underside, Vector3::zeros(), f, m.cast());
+        if t >= start && !sent_start {
+            sent_start = true;
+            s.uart_in.push_back(b'c');
+        }
+        if t >= stop && !sent_stop {
+            sent_stop = true;
+            s.uart_in.push_back(b'c');
+        }
+    });
+    let text = sim.text();
+    assert!(
+        text.contains("!MAG:corrupt profile ignored\r\n"),
+        "{}",
+        &text[..text.len().min(300)]
+    );
+    assert!(text.contains("!MAGCAL:start"), "calibration not started");
+    let saved = text
+        .lines()
+        .find(|l| l.starts_with("!MAGCAL:saved,MIN:"))
+        .expect("calibration not saved");
+    let v: Vec<i16> = saved["!MAGCAL:saved,MIN:".len()..]
+        .trim()
+        .replace("MAX:", "")
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let p = MagProfile {
+        min: [v[0], v[1], v[2]],
+        max: [v[3], v[4], v[5]],
+    };
+    let gain = [11.0, 11.0, 9.8]; // counts per µT at ±1.3 gauss
+    for i in 0..3 {
+        let centre = (p.min[i] as f64 + p.max[i] as f64) / 2.0 / gain[i];
+        let radius = (p.max[i] as f64 - p.min[i] as f64) / 2.0 / gain[i];
+        assert!(
+            (centre - hard[i]).abs() < 1.5,
+            "axis {i}: hard iron {centre:.2} µT, want {}",
+            hard[i]
+        );
+        assert!((radius - 45.0).abs() < 2.0, "axis {i}: radius {radius:.2} µT");
+    }
+    let ee = sim.eeprom(64);
+    let stored: [u8; 18] = ee[..18].try_into().unwrap();
+    assert_eq!(
+        MagProfile::from_bytes(&stored),
+        Ok(p),
+        "EEPROM does not hold the reported profile"
+    );
+
+    let mut again = Sim::new(mcu, MinImu9Sim::v2(), Some(&ee));
+    again.run_until((1.2 * F_CPU as f64) as u64, |_, _| {});
+    assert!(again.text().contains("!MAG:profile loaded\r\n"), "{}", again.text());
+}
+
+#[test]
+fn magnetometer_calibration_atmega168() {
+    magnetometer_calibration(Mcu::Atmega168);
+}
+
+#[test]
+fn magnetometer_calibration_atmega328p() {
+    magnetometer_calibration(Mcu::Atmega328p);
+}
