@@ -199,7 +199,6 @@ fn replay_writes_one_row_per_input_in_the_chosen_frame() {
     // The log's truth read as NED: the body turns about NED z (down) by the same angle.
     let got = UnitQuaternion::try_new(archytas_math::Quaternion::new(last[1], last[2], last[3], last[4])).unwrap();
     assert!(got.angle_to(&expect) < 1e-5);
-    let _ = Frame::Ned;
 }
 
 #[test]
