@@ -469,9 +469,14 @@ impl<T: Real> QuatAhrs<T> {
         let w = g - s.bias.bias;
         match self.params.propagation {
             Propagation::Exact => {
-                let q = s.q * exp_map(w * dt);
-                // One Newton step towards |q| = 1 (no square root): q (3 − |q|²) / 2.
-                let q = q.scale((T::lit(3.0) - q.norm_squared()) * T::HALF);
+                let mut q = s.q * exp_map(w * dt);
+                // One Newton step towards |q| = 1 (no square root): q (3 − |q|²) / 2. In f32 every
+                // 4th sample (a product of unit quaternions is off by ≤ 1e-7, so |q| stays within
+                // 4e-7 of 1); in f64 rounding is 1e-16 per product and the step at the end of each
+                // block suffices.
+                if T::EPSILON > T::lit(1e-10) && s.blk_n % 4 == 0 {
+                    q = q.scale((T::lit(3.0) - q.norm_squared()) * T::HALF);
+                }
                 // One test for all four components (a non-finite one makes the sum non-finite).
                 if (q.w + q.x + q.y + q.z).is_finite() {
                     s.q = q;
@@ -815,6 +820,11 @@ impl<T: Real> QuatAhrs<T> {
         }
 
         s.blocks = s.blocks.saturating_add(1);
+        if !seed {
+            if let Some(q) = renormalized(s.q) {
+                s.q = q.quaternion();
+            }
+        }
 
         // Never let a non-finite value survive.
         let ok = s.q.is_finite()
