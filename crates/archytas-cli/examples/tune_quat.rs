@@ -103,12 +103,23 @@ struct Score {
 }
 
 fn run_quat(log: &Log, p: &Params<f64>, no_mag: bool) -> Score {
-    let mut f = QuatAhrs::new(*p, log.dt(0));
+    // DECIMATE=N (environment) keeps every N-th row (dt × N, the skipped rows scored with the
+    // last estimate): the same parameters at a lower sample rate.
+    let dec: usize = std::env::var("DECIMATE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1)
+        .max(1);
+    let mut f = QuatAhrs::new(*p, log.dt(0) * dec as f64);
     let mut est = Vec::with_capacity(log.rows.len());
+    let mut last = [1.0, 0.0, 0.0, 0.0];
     for (i, r) in log.rows.iter().enumerate() {
-        let mag = (!no_mag).then(|| Vector3::from(r.mag));
-        f.update(Vector3::from(r.gyr), Vector3::from(r.acc), mag, log.dt(i));
-        est.push(Frame::Enu.attitude_from_ned(f.quaternion()).to_array());
+        if i % dec == 0 {
+            let mag = (!no_mag).then(|| Vector3::from(r.mag));
+            f.update(Vector3::from(r.gyr), Vector3::from(r.acc), mag, log.dt(i) * dec as f64);
+            last = Frame::Enu.attitude_from_ned(f.quaternion()).to_array();
+        }
+        est.push(last);
     }
     let m = evaluate(log, &est);
     Score {
