@@ -67,7 +67,7 @@ pub struct State<T> {
     /// Accelerometer low-pass, NED; rotated with every correction so that it stays the same
     /// physical vector (equivalent to filtering in the strapdown frame).
     pub acc_lp: LowPassVec<T>,
-    /// Low-pass of the body → 6D earth rotation matrix (motion bias estimation), rows as vectors.
+    /// Low-pass of the body → NED rotation matrix (motion bias estimation), rows as vectors.
     pub r_lp: [LowPassVec<T>; 3],
     /// Low-pass of `R b̂`.
     pub rb_lp: LowPassVec<T>,
@@ -419,7 +419,7 @@ impl<T: Real> QuatAhrs<T> {
         }
     }
 
-    /// The raw strapdown quaternion's norm `|q|` (1 up to rounding in exact mode; kept near 1
+    /// The raw attitude quaternion's norm `|q|` (1 up to rounding in exact mode; kept near 1
     /// by the ε term of eq. 3.26–3.27 in seed mode).
     pub fn strapdown_norm(&self) -> T {
         self.state.q.norm()
@@ -625,7 +625,7 @@ impl<T: Real> QuatAhrs<T> {
 
         // Bias estimation.
         if p.rest_bias || p.motion_bias {
-            // `R` (body → 6D earth) and `R b̂` low-passed like the accelerometer, at the rate of
+            // `R` (body → NED) and `R b̂` low-passed like the accelerometer, at the rate of
             // the bias updates (the Kalman update needs them only then).
             if first || s.bias_blocks + 1 >= k.bias_blocks {
                 let q_now = if seed {
