@@ -51,6 +51,9 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod compact;
+pub use compact::{SeedDcm, TunedGainsDcm};
+
 use archytas_math::{
     clamp_gyro, dt_is_valid, Estimator, EulerAngles, Matrix3, Real, UnitQuaternion, UpdateFlags, Vector3,
 };

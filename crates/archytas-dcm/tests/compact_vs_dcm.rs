@@ -1,7 +1,8 @@
-//! The compact firmware DCM computes what `archytas_dcm::Dcm::seed()` computes, sample by sample.
+//! The compact `SeedDcm` (the firmware's filter) computes what `Dcm::seed()` computes, sample by
+//! sample.
 
 use archytas_dcm::{Dcm, DcmParams, Gains};
-use archytas_firmware_app::seed_dcm::{SeedDcm, TunedGainsDcm};
+use archytas_dcm::{SeedDcm, TunedGainsDcm};
 use archytas_math::{Estimator, Vector3};
 
 /// A deterministic motion: still, then rotations about each axis, noisy sensors, a magnetometer
@@ -86,7 +87,7 @@ fn tuned_gains_match_archytas_dcm_with_the_same_gains() {
 
 #[test]
 fn reset_and_bad_dt_leave_the_state_clean() {
-    let mut f = SeedDcm::seed();
+    let mut f = SeedDcm::<f32>::seed();
     let g = Vector3::new(0.0, 0.0, 1.0);
     let a = Vector3::new(0.0, 0.0, -9.81);
     for _ in 0..50 {

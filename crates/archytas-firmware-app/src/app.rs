@@ -133,7 +133,7 @@ pub struct App<F> {
 
 impl<F: Estimator<f32>> App<F> {
     /// A new application around `filter`.
-    pub fn new(filter: F) -> Self {
+    pub const fn new(filter: F) -> Self {
         App {
             raw: [0; 9],
             offset: [0; 6],

@@ -15,7 +15,6 @@ pub mod fmt;
 pub mod imu;
 pub mod pgm;
 pub mod profile;
-pub mod seed_dcm;
 
 pub use app::{App, Board, Clock, Probe, Serial};
 pub use fmt::Sink;

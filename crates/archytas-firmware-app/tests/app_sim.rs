@@ -2,9 +2,9 @@
 //! (register-level models behind an `embedded_hal::i2c::I2c` bus), a simulated clock, serial port
 //! and EEPROM.
 
+use archytas_dcm::SeedDcm;
 use archytas_firmware_app::app::{status, PERIOD_US};
 use archytas_firmware_app::profile::{MagProfile, Storage, PROFILE_LEN};
-use archytas_firmware_app::seed_dcm::SeedDcm;
 use archytas_firmware_app::{App, Board, Clock, Serial, Sink};
 use archytas_math::{UnitQuaternion, Vector3};
 use archytas_sensors::sim::{MinImu9Sim, SharedSimBus, SimBus};

@@ -409,15 +409,10 @@ impl I2c for Twi {
 
 // ---------------------------------------------------------------- the filter
 
-/// The attitude filter: the seed's DCM with the seed's gains, or the tuned ones with
-/// `--features tuned` (see `archytas_firmware_app::seed_dcm`).
+/// The attitude filter: the seed's DCM (`archytas_dcm::SeedDcm`) with the seed's gains, or the
+/// tuned time constants with `--features tuned`.
 #[cfg(not(feature = "tuned"))]
-pub fn filter() -> archytas_firmware_app::seed_dcm::SeedDcm {
-    archytas_firmware_app::seed_dcm::SeedDcm::seed()
-}
-
-/// The attitude filter with the tuned gains.
+pub type Filter = archytas_dcm::SeedDcm<f32>;
+/// The attitude filter with the tuned time constants.
 #[cfg(feature = "tuned")]
-pub fn filter() -> archytas_firmware_app::seed_dcm::TunedGainsDcm {
-    archytas_firmware_app::seed_dcm::TunedGainsDcm::tuned_gains()
-}
+pub type Filter = archytas_dcm::TunedGainsDcm<f32>;

@@ -15,6 +15,9 @@ mod hw;
 
 use archytas_firmware_app::{App, Board};
 
+/// The application, initialised from flash by the start-up code (`.data`): no construction code.
+static mut APP: App<hw::Filter> = App::new(hw::Filter::new());
+
 #[cfg(not(any(feature = "atmega168", feature = "atmega328p")))]
 compile_error!("select the MCU: --features atmega168 or --features atmega328p");
 
@@ -36,7 +39,8 @@ fn main() -> ! {
     };
     // SAFETY: the USART ring is initialised; interrupts may run from now on.
     unsafe { avr_device::interrupt::enable() };
-    let mut app = App::new(hw::filter());
+    // SAFETY: the only reference to APP, taken once here; interrupts do not touch it.
+    let app = unsafe { &mut *core::ptr::addr_of_mut!(APP) };
     app.boot(&mut board);
     loop {
         app.poll(&mut board);

@@ -1,0 +1,326 @@
+//! [`SeedDcm`]: the seed's DCM filter exactly, with no run-time options, for small MCUs.
+//!
+//! It computes what [`Dcm::seed`](crate::Dcm::seed) computes (seed §5: the compass heading of
+//! §6.3 taken trigonometry-free from row 2, `Matrix_update`, `Normalize`, `Drift_correction`,
+//! `Euler_angles`), in the same operation order, over `[T; 3]` rows with a few shared
+//! (out-of-line on AVR) helpers instead of unrolled generic vector code, and without the options
+//! of [`Dcm`](crate::Dcm) (alignment, low-pass, rejection, boosts, integrator bounds beyond the
+//! gyro's full scale) that the seed preset leaves off. The gains are compile-time constants:
+//! [`SeedDcm`] has the seed's (in its units: accelerometer counts at 256 per g, integral gain
+//! per step), [`TunedGainsDcm`] the time constants τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s (accelerometer
+//! in g, integral gain per second) with the rest of the seed's structure.
+//!
+//! On the ATmega168 the full filter does not fit (~14 KB of code: its options cannot be folded
+//! away); this one is ~2.5 KB. The crate's tests check it against `Dcm` sample by sample.
+//!
+//! Differences from `Dcm::seed()`, both on input the seed could not produce: `Normalize` has no
+//! Gram–Schmidt repair after a huge step, and a non-finite result resets the attitude (level,
+//! north, integrator cleared, [`UpdateFlags::STATE_RECOVERED`]) instead of restoring the
+//! previous matrix (a copy that would cost 36 bytes of an ATmega's stack).
+
+use crate::{SEED_G, SEED_GRAVITY_COUNTS};
+use archytas_math::{Estimator, EulerAngles, Matrix3, Real, UnitQuaternion, UpdateFlags, Vector3};
+
+type V<T> = [T; 3];
+
+/// The seed's DCM (seed §5), compact; see the [module docs](self). `TIME_CONSTANTS` selects the
+/// gains: `false` the seed's, `true` those of [`TunedGainsDcm`].
+#[derive(Clone, Debug)]
+pub struct SeedDcm<T: Real = f32, const TIME_CONSTANTS: bool = false> {
+    r: [V<T>; 3],
+    omega_i: V<T>,
+    omega_p: V<T>,
+    /// Held heading (cos h, sin h) of seed §6.3; valid once `has_heading`.
+    heading: [T; 2],
+    has_heading: bool,
+}
+
+/// [`SeedDcm`] with gains from time constants (τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s), as
+/// `Dcm::new` with `Gains::TimeConstants` of those values and otherwise `DcmParams::seed()`.
+pub type TunedGainsDcm<T = f32> = SeedDcm<T, true>;
+
+/// Largest accepted time step, s (as `DcmParams::seed`).
+pub const MAX_DT: f64 = 0.5;
+/// Gyro saturation limit and integrator bound, rad/s (the L3GD20's 2000 °/s full scale, as
+/// `DcmParams::seed`).
+pub const GYRO_LIMIT: f64 = 2000.0 * core::f64::consts::PI / 180.0;
+
+/// `a · b`.
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn dot<T: Real>(a: &V<T>, b: &V<T>) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a × b`, as `Vector3::cross` computes it.
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
+    let mut c = [T::ZERO; 3];
+    let (mut j, mut k) = (1, 2);
+    for x in c.iter_mut() {
+        *x = a[j] * b[k] - a[k] * b[j];
+        j = k;
+        k = if k == 2 { 0 } else { k + 1 };
+    }
+    c
+}
+
+/// `y ← y + x·a` per component (the order `Vector3` uses for `y + x * a`).
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn axpy<T: Real>(y: &mut V<T>, a: T, x: &V<T>) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += *x * a;
+    }
+}
+
+/// `y ← y·a`.
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn scale<T: Real>(y: &mut V<T>, a: T) {
+    for y in y.iter_mut() {
+        *y *= a;
+    }
+}
+
+/// Clamps each component to `±lim`; `true` if one was at or beyond it.
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn clamp3<T: Real>(v: &mut V<T>, lim: T) -> bool {
+    let mut hit = false;
+    for x in v.iter_mut() {
+        hit |= x.abs() >= lim;
+        *x = x.clamp(-lim, lim);
+    }
+    hit
+}
+
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn finite<T: Real>(v: &V<T>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// `archytas-dcm`'s usability test: finite, |v|² finite and above ε³.
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn usable<T: Real>(v: &V<T>) -> bool {
+    let n2 = dot(v, v);
+    finite(v) && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON
+}
+
+impl<T: Real> SeedDcm<T, false> {
+    /// The seed's gains (`Dcm::seed()`).
+    pub const fn seed() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real> SeedDcm<T, true> {
+    /// The time-constant gains of [`TunedGainsDcm`].
+    pub const fn tuned_gains() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
+    /// Internal accelerometer units per m/s² (negative: specific force → gravity vector).
+    fn accel_scale() -> T {
+        if TIME_CONSTANTS {
+            -(T::ONE / T::lit(archytas_math::STANDARD_GRAVITY))
+        } else {
+            -(T::lit(SEED_GRAVITY_COUNTS / SEED_G))
+        }
+    }
+
+    /// (kp_rp, ki_rp, kp_y, ki_y): the seed's (§5) or 1/τ_rp, 1/(τ_rp τ_bias), 1/τ_yaw,
+    /// 1/(τ_yaw τ_bias).
+    fn gains() -> [T; 4] {
+        if TIME_CONSTANTS {
+            let (kp_rp, kp_y) = (T::ONE / T::lit(2.0), T::ONE / T::lit(5.0));
+            let tb = T::lit(20.0);
+            [kp_rp, kp_rp / tb, kp_y, kp_y / tb]
+        } else {
+            [T::lit(0.02), T::lit(0.00002), T::lit(1.2), T::lit(0.00002)]
+        }
+    }
+
+    /// A filter level and heading north.
+    pub const fn new() -> Self {
+        let (o, z) = (T::ONE, T::ZERO);
+        SeedDcm {
+            r: [[o, z, z], [z, o, z], [z, z, o]],
+            omega_i: [z; 3],
+            omega_p: [z; 3],
+            heading: [o, z],
+            has_heading: false,
+        }
+    }
+
+    /// The integrator `Ω_I`, rad/s (the negated gyro-bias estimate).
+    pub fn integrator(&self) -> Vector3<T> {
+        Vector3::from_array(self.omega_i)
+    }
+
+    /// Level, heading north, integrator cleared (in place: no temporary on an MCU's stack).
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    fn reset_state(&mut self) {
+        let z = T::ZERO;
+        self.omega_i = [z; 3];
+        self.omega_p = [z; 3];
+        for (i, row) in self.r.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = if i == j { T::ONE } else { z };
+            }
+        }
+        self.heading = [T::ONE, z];
+        self.has_heading = false;
+    }
+
+    /// Seed §6.3 heading from row 2 without trigonometry (`Dcm`'s `YawSource::Heading`):
+    /// the magnetometer tilt-compensated with sin θ = −R₂₀, cos θ sin φ = R₂₁, cos θ cos φ = R₂₂.
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    fn compass(&mut self, m: &V<T>) -> UpdateFlags {
+        if !usable(m) {
+            return UpdateFlags::MAG_REJECTED;
+        }
+        let r2 = self.r[2];
+        let mag_x = m[0] * (T::ONE - r2[0] * r2[0]) - r2[0] * (m[1] * r2[1] + m[2] * r2[2]);
+        let mag_y = cross(m, &r2)[0];
+        let h2 = mag_x * mag_x + mag_y * mag_y;
+        if !(h2 > T::lit(1e-12) * dot(m, m) && h2.is_finite()) {
+            return UpdateFlags::MAG_IGNORED;
+        }
+        let inv = T::ONE / h2.sqrt();
+        self.heading = [mag_x * inv, -mag_y * inv];
+        self.has_heading = true;
+        UpdateFlags::NONE
+    }
+
+    /// `Matrix_update` then `Normalize` (seed §5): each row `rᵢ ← rᵢ + rᵢ × ((gyro + Ω_I + Ω_P)·dt)`,
+    /// then the rows' orthogonality error shared half and half, row 2 = row 0 × row 1, and each
+    /// row scaled by `(3 − |r|²)/2`.
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    fn propagate(&mut self, gyro: &V<T>, dt: T) -> UpdateFlags {
+        let mut v = *gyro;
+        axpy(&mut v, T::ONE, &self.omega_i);
+        axpy(&mut v, T::ONE, &self.omega_p);
+        scale(&mut v, dt);
+        for row in self.r.iter_mut() {
+            let c = cross(row, &v);
+            axpy(row, T::ONE, &c);
+        }
+        let err = -dot(&self.r[0], &self.r[1]) * T::HALF;
+        let r0 = self.r[0];
+        let [row0, row1, row2] = &mut self.r;
+        axpy(row0, err, row1);
+        axpy(row1, err, &r0);
+        *row2 = cross(row0, row1);
+        let mut ok = true;
+        for row in self.r.iter_mut() {
+            let k = T::HALF * (T::lit(3.0) - dot(row, row));
+            scale(row, k);
+            ok &= finite(row);
+        }
+        if ok {
+            UpdateFlags::NONE
+        } else {
+            self.reset_state();
+            UpdateFlags::STATE_RECOVERED
+        }
+    }
+
+    /// `Drift_correction` (seed §5): roll/pitch error `a × row₂` weighted by
+    /// `clamp(1 − 2|1 − |a|/g|, 0, 1)`, course error `R₀₀ sin h − R₁₀ cos h` along row 2, `Ω_P`
+    /// and `Ω_I` updated, `Ω_I` bounded by the gyro's full scale.
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    fn drift_correction(&mut self, a: Option<&V<T>>, dt: T) -> UpdateFlags {
+        let [kp_rp, mut ki_rp, kp_y, mut ki_y] = Self::gains();
+        if TIME_CONSTANTS {
+            ki_rp *= dt;
+            ki_y *= dt;
+        }
+        let row2 = self.r[2];
+        let mut flags = UpdateFlags::NONE;
+        let mut omega_p = [T::ZERO; 3];
+        if let Some(a) = a {
+            let inv_gravity = if TIME_CONSTANTS {
+                T::ONE
+            } else {
+                T::lit(1.0 / SEED_GRAVITY_COUNTS)
+            };
+            let magnitude = dot(a, a).sqrt() * inv_gravity;
+            let w = (T::ONE - T::TWO * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
+            let e = cross(a, &row2);
+            if w > T::ZERO {
+                axpy(&mut omega_p, kp_rp * w, &e);
+                axpy(&mut self.omega_i, ki_rp * w, &e);
+            } else {
+                flags = UpdateFlags::ACCEL_IGNORED;
+            }
+        }
+        if self.has_heading {
+            let [c, s] = self.heading;
+            let mut e_y = row2;
+            scale(&mut e_y, self.r[0][0] * s - self.r[1][0] * c);
+            axpy(&mut omega_p, kp_y, &e_y);
+            axpy(&mut self.omega_i, ki_y, &e_y);
+        }
+        self.omega_p = omega_p;
+        clamp3(&mut self.omega_i, T::lit(GYRO_LIMIT));
+        flags
+    }
+
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    fn step(&mut self, mut gyro: V<T>, mut accel: V<T>, mag: Option<&V<T>>, dt: T) -> UpdateFlags {
+        if !(dt.is_finite() && dt > T::ZERO && dt <= T::lit(MAX_DT)) {
+            return UpdateFlags::DT_REJECTED;
+        }
+        let mut flags = UpdateFlags::NONE;
+        let gyro_ok = finite(&gyro);
+        if !gyro_ok {
+            flags = UpdateFlags::GYRO_REJECTED;
+        } else if clamp3(&mut gyro, T::lit(GYRO_LIMIT)) {
+            flags = UpdateFlags::GYRO_SATURATED;
+        }
+        let mut accel_ok = usable(&accel);
+        if accel_ok {
+            scale(&mut accel, Self::accel_scale());
+            accel_ok = finite(&accel);
+        }
+        if !accel_ok {
+            flags.insert(UpdateFlags::ACCEL_REJECTED);
+        }
+        if let Some(m) = mag {
+            flags.insert(self.compass(m));
+        }
+        if gyro_ok {
+            flags.insert(self.propagate(&gyro, dt));
+        }
+        flags.insert(self.drift_correction(accel_ok.then_some(&accel), dt));
+        flags
+    }
+}
+
+impl<T: Real, const TIME_CONSTANTS: bool> Default for SeedDcm<T, TIME_CONSTANTS> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const TIME_CONSTANTS: bool> Estimator<T> for SeedDcm<T, TIME_CONSTANTS> {
+    /// One step in the seed's order: compass (if `mag` is `Some`; otherwise the last heading is
+    /// held), `Matrix_update`, `Normalize`, `Drift_correction`.
+    fn update(&mut self, gyro: Vector3<T>, accel: Vector3<T>, mag: Option<Vector3<T>>, dt: T) -> UpdateFlags {
+        let m = mag.map(|m| m.to_array());
+        self.step(gyro.to_array(), accel.to_array(), m.as_ref(), dt)
+    }
+    fn quaternion(&self) -> UnitQuaternion<T> {
+        UnitQuaternion::from_rotation_matrix(&self.dcm()).unwrap_or_default()
+    }
+    fn dcm(&self) -> Matrix3<T> {
+        Matrix3 { m: self.r }
+    }
+    /// The seed's `Euler_angles`: pitch = −asin(R₂₀), roll = atan2(R₂₁, R₂₂),
+    /// yaw = atan2(R₁₀, R₀₀) (gimbal lock as `EulerAngles::from_rotation_matrix`).
+    fn euler(&self) -> EulerAngles<T> {
+        EulerAngles::from_rotation_matrix(&self.dcm())
+    }
+    fn reset(&mut self) {
+        self.reset_state();
+    }
+}
