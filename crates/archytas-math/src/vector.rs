@@ -114,7 +114,9 @@ impl<T: Real> Vector3<T> {
     /// Whether the vector is finite and not zero: usable as a direction.
     #[inline]
     pub fn is_usable_direction(self) -> bool {
-        self.try_normalize().is_some()
+        // The test of `try_normalize`, without its square root and division.
+        let n2 = self.norm_squared();
+        n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON
     }
     /// The largest absolute component.
     #[inline]
@@ -253,6 +255,9 @@ mod tests {
         assert_eq!(Vector3::new(f32::INFINITY, 1.0, 0.0).try_normalize(), None);
         assert_eq!(Vector3::new(1e30_f32, 1e30, 0.0).try_normalize(), None);
         assert!(!Vector3::new(0.0, f64::NAN, 0.0).is_finite());
+        for v in [Vector3::new(1e-30_f32, 0.0, 0.0), Vector3::new(1e-10, 0.0, 0.0), Vector3::new(1e19, 0.0, 0.0)] {
+            assert_eq!(v.is_usable_direction(), v.try_normalize().is_some(), "{v:?}");
+        }
     }
 
     #[test]
