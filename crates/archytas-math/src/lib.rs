@@ -16,8 +16,8 @@
 //!
 //! Conventions (see `docs/conventions.md`): earth frame NED, body frame FRD, radians, SI units.
 //!
-//! Features: `nalgebra` (`From` conversions), `serde`, `proptest` (strategies in
-//! [`strategies`], for downstream property tests).
+//! Features: `nalgebra` (`From` conversions), `serde`, `proptest` (strategies in the
+//! `strategies` module, for downstream property tests).
 
 #![no_std]
 #![deny(missing_docs)]
