@@ -80,13 +80,29 @@ fn scale<T: Real>(y: &mut V<T>, a: T) {
     }
 }
 
-/// Clamps each component to `±lim`; `true` if one was at or beyond it.
+/// `y ← y + x`.
+#[cfg_attr(target_arch = "avr", inline(never))]
+fn add<T: Real>(y: &mut V<T>, x: &V<T>) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += *x;
+    }
+}
+
+/// Clamps each component to `±lim`; `true` if one
+/// was at or beyond it.
 #[cfg_attr(target_arch = "avr", inline(never))]
 fn clamp3<T: Real>(v: &mut V<T>, lim: T) -> bool {
     let mut hit = false;
     for x in v.iter_mut() {
-        hit |= x.abs() >= lim;
-        *x = x.clamp(-lim, lim);
+        let c = if *x >= lim {
+            lim
+        } else if *x <= -lim {
+            -lim
+        } else {
+            continue;
+        };
+        *x = c;
+        hit = true;
     }
     hit
 }
@@ -197,12 +213,12 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn propagate(&mut self, gyro: &V<T>, dt: T) -> UpdateFlags {
         let mut v = *gyro;
-        axpy(&mut v, T::ONE, &self.omega_i);
-        axpy(&mut v, T::ONE, &self.omega_p);
+        add(&mut v, &self.omega_i);
+        add(&mut v, &self.omega_p);
         scale(&mut v, dt);
         for row in self.r.iter_mut() {
             let c = cross(row, &v);
-            axpy(row, T::ONE, &c);
+            add(row, &c);
         }
         let err = -dot(&self.r[0], &self.r[1]) * T::HALF;
         let r0 = self.r[0];

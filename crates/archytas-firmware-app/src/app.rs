@@ -207,18 +207,17 @@ impl<F: Estimator<f32>> App<F> {
                 b.serial.write_pstr(pstr!(b"!ERR:read failed during calibration\r\n"));
                 return false;
             }
-            for i in 0..6 {
-                let v = self.raw[i];
+            for (i, ((&v, f), s)) in self.raw.iter().zip(first.iter_mut()).zip(sum.iter_mut()).enumerate() {
                 if k == 0 {
-                    first[i] = v;
+                    *f = v;
                 }
-                sum[i] += v as i32;
+                *s += v as i32;
                 let limit = if i < 3 {
                     STILL_GYRO_DEVIATION
                 } else {
                     STILL_ACCEL_DEVIATION
                 };
-                moved |= (v as i32 - first[i] as i32).abs() > limit as i32;
+                moved |= v.abs_diff(*f) > limit as u16;
             }
         }
         for (o, s) in self.offset.iter_mut().zip(sum) {
@@ -227,7 +226,8 @@ impl<F: Estimator<f32>> App<F> {
         // Level and still, the specific force is (0, 0, −1 g): keep that out of the offset.
         self.offset[5] += ACC_COUNTS_PER_G;
         let o = &self.offset;
-        let level = o[3].abs() <= LEVEL_TOLERANCE && o[4].abs() <= LEVEL_TOLERANCE && o[5].abs() <= 2 * LEVEL_TOLERANCE;
+        let tol = LEVEL_TOLERANCE as u16;
+        let level = o[3].unsigned_abs() <= tol && o[4].unsigned_abs() <= tol && o[5].unsigned_abs() <= 2 * tol;
         if moved {
             b.serial
                 .write_pstr(pstr!(b"!ERR:board moved during calibration, retrying\r\n"));

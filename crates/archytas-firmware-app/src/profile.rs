@@ -39,7 +39,10 @@ impl MagProfile {
 
     /// Whether every axis spans at least `min_span` counts with `max > min` (a usable fit).
     pub fn is_plausible(&self, min_span: i16) -> bool {
-        (0..3).all(|i| (self.max[i] as i32 - self.min[i] as i32) >= min_span as i32)
+        self.min
+            .iter()
+            .zip(&self.max)
+            .all(|(&lo, &hi)| hi > lo && hi.wrapping_sub(lo) as u16 >= min_span as u16)
     }
 
     /// Serialises the profile with its checksum.
