@@ -2,7 +2,8 @@
 
 use archytas_math::Vector3;
 
-use super::{round_clamp, DeviceFaults, Increment, Pointer, TwiTarget};
+use super::chip::{AxisStatus, ChipCore, RegisterMap, REGISTERS};
+use super::{round_clamp, DeviceFaults, Increment};
 
 /// Which L3G-family chip a [`L3gSim`] models (sets WHO_AM_I and the extra registers).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -34,7 +35,6 @@ const CTRL_REG4: u8 = 0x23;
 const CTRL_REG5: u8 = 0x24;
 const OUT_TEMP: u8 = 0x26;
 const STATUS_REG: u8 = 0x27;
-const OUT_X_L: u8 = 0x28;
 const LOW_ODR: u8 = 0x39;
 
 /// Simulated L3G gyroscope: register map, sub-address auto-increment on bit 7, little-endian outputs
@@ -50,36 +50,23 @@ const LOW_ODR: u8 = 0x39;
 #[derive(Clone, Debug)]
 pub struct L3gSim {
     chip: SimGyroChip,
-    address: u8,
-    regs: [u8; 0x40],
-    pointer: Pointer,
-    rate: [f32; 3],
-    out: [i16; 3],
-    raw_override: Option<[i16; 3]>,
+    core: ChipCore,
     temperature: i8,
-    status: u8,
-    faults: DeviceFaults,
-    samples: u32,
+    status: AxisStatus,
 }
+
+/// Power-on register values: powered down, all axes enabled.
+const POWER_ON: &[(u8, u8)] = &[(CTRL_REG1, 0x07)];
 
 impl L3gSim {
     /// A chip at 7-bit `address`, with power-on register values (powered down, CTRL_REG1 = 0x07).
     pub fn new(chip: SimGyroChip, address: u8) -> Self {
-        let mut s = Self {
+        Self {
             chip,
-            address,
-            regs: [0; 0x40],
-            pointer: Pointer::new(Increment::Bit7),
-            rate: [0.0; 3],
-            out: [0; 3],
-            raw_override: None,
+            core: ChipCore::new(address, Increment::Bit7, POWER_ON),
             temperature: 0,
-            status: 0,
-            faults: DeviceFaults::default(),
-            samples: 0,
-        };
-        s.reboot();
-        s
+            status: AxisStatus::default(),
+        }
     }
 
     /// An L3GD20 at 0x6B (SA0 high, as on the MinIMU-9 v2).
@@ -92,11 +79,6 @@ impl L3gSim {
         Self::new(SimGyroChip::L3g4200d, 0x69)
     }
 
-    fn reboot(&mut self) {
-        self.regs = [0; 0x40];
-        self.regs[CTRL_REG1 as usize] = 0x07;
-    }
-
     /// The modelled chip.
     pub fn chip(&self) -> SimGyroChip {
         self.chip
@@ -104,15 +86,14 @@ impl L3gSim {
 
     /// Sets the angular rate (rad/s, chip frame) and latches a new sample if the chip is measuring.
     pub fn set_angular_rate(&mut self, rate: Vector3<f32>) {
-        self.rate = [rate.x, rate.y, rate.z];
-        self.raw_override = None;
+        self.core.set_stimulus(rate);
         self.sample();
     }
 
     /// Makes the outputs read exactly `counts` (X, Y, Z) from now on (until the next `set_angular_rate`),
     /// and latches a sample. For edge cases such as −32768.
     pub fn set_raw(&mut self, counts: [i16; 3]) {
-        self.raw_override = Some(counts);
+        self.core.set_raw(counts);
         self.sample();
     }
 
@@ -123,52 +104,28 @@ impl L3gSim {
 
     /// Latches a new sample of the current stimulus (data-ready), if powered and enabled.
     pub fn sample(&mut self) {
-        let ctrl1 = self.regs[CTRL_REG1 as usize];
+        let ctrl1 = self.core.reg(CTRL_REG1);
         if ctrl1 & 0x08 == 0 {
             return; // power-down
         }
         let sens = self.sensitivity_mdps() * 1e-3;
-        for axis in 0..3 {
-            if ctrl1 & (1 << axis) == 0 {
-                continue; // axis disabled (also sleep mode when all three are)
-            }
-            self.out[axis] = match self.raw_override {
-                Some(c) => c[axis],
-                None => {
-                    let dps = self.rate[axis] * (180.0 / core::f32::consts::PI);
-                    round_clamp(dps / sens, i16::MIN as i32, i16::MAX as i32) as i16
-                }
-            };
-            if self.status & (1 << axis) != 0 {
-                self.status |= 0x10 << axis; // overrun
-            }
-            self.status |= 1 << axis;
-        }
-        self.update_summary_bits();
-        self.samples = self.samples.wrapping_add(1);
-    }
-
-    fn update_summary_bits(&mut self) {
-        if self.status & 0x07 == 0x07 {
-            self.status |= 0x08;
-        } else {
-            self.status &= !0x08;
-        }
-        if self.status & 0x70 != 0 {
-            self.status |= 0x80;
-        } else {
-            self.status &= !0x80;
-        }
+        // Disabled axes keep their output (sleep mode when all three are).
+        let axes = ctrl1 & 0x07;
+        self.core.latch(axes, |_, rate| {
+            let dps = rate * (180.0 / core::f32::consts::PI);
+            round_clamp(dps / sens, i16::MIN as i32, i16::MAX as i32) as i16
+        });
+        self.status.latched(axes);
     }
 
     /// Number of samples latched so far.
     pub fn sample_count(&self) -> u32 {
-        self.samples
+        self.core.sample_count()
     }
 
     /// Sensitivity from CTRL_REG4.FS, mdps per digit.
     pub fn sensitivity_mdps(&self) -> f32 {
-        match (self.regs[CTRL_REG4 as usize] >> 4) & 0x03 {
+        match (self.core.reg(CTRL_REG4) >> 4) & 0x03 {
             0 => 8.75,
             1 => 17.5,
             _ => 70.0,
@@ -177,31 +134,24 @@ impl L3gSim {
 
     /// The current output counts (X, Y, Z).
     pub fn output(&self) -> [i16; 3] {
-        self.out
+        self.core.output()
     }
 
     /// A register's value as the master would read it, without read side effects.
     pub fn register(&self, reg: u8) -> u8 {
         let reg = reg & 0x7F;
+        let big_endian = self.core.reg(CTRL_REG4) & 0x40 != 0;
+        if let Some(byte) = AxisStatus::output_register(&self.core, reg, big_endian) {
+            return byte;
+        }
         match reg {
             WHO_AM_I => self.chip.who_am_i(),
             OUT_TEMP => self.temperature as u8,
-            STATUS_REG => self.status,
-            0x28..=0x2D => {
-                let i = (reg - OUT_X_L) as usize;
-                let v = self.out[i / 2];
-                let big_endian = self.regs[CTRL_REG4 as usize] & 0x40 != 0;
-                let low = (i % 2 == 0) != big_endian;
-                if low {
-                    v as u8
-                } else {
-                    (v >> 8) as u8
-                }
-            }
+            STATUS_REG => self.status.bits(),
             0x2F => 0x20, // FIFO_SRC: empty
             0x31 => 0,    // INT1_SRC
             LOW_ODR if self.chip != SimGyroChip::L3gd20h => 0,
-            r if (r as usize) < self.regs.len() => self.regs[r as usize],
+            r if (r as usize) < REGISTERS => self.core.reg(r),
             _ => 0,
         }
     }
@@ -210,15 +160,30 @@ impl L3gSim {
         matches!(reg, 0x20..=0x25 | 0x2E | 0x30 | 0x32..=0x38) || (reg == LOW_ODR && self.chip == SimGyroChip::L3gd20h)
     }
 
+    /// Device faults to inject.
+    pub fn faults_mut(&mut self) -> &mut DeviceFaults {
+        self.core.faults_mut()
+    }
+}
+
+impl RegisterMap for L3gSim {
+    fn core(&self) -> &ChipCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut ChipCore {
+        &mut self.core
+    }
+
     fn write_register(&mut self, reg: u8, value: u8) {
         if !self.writable(reg) {
             return;
         }
         if reg == CTRL_REG5 && value & 0x80 != 0 {
-            self.reboot();
+            self.core.reset_registers();
             return;
         }
-        self.regs[reg as usize] = value;
+        self.core.regs[reg as usize] = value;
         if reg == CTRL_REG1 {
             self.sample();
         }
@@ -226,75 +191,15 @@ impl L3gSim {
 
     fn read_register(&mut self, reg: u8) -> u8 {
         let v = self.register(reg);
-        if let 0x28..=0x2D = reg {
-            let i = (reg - OUT_X_L) as usize;
-            if i % 2 == 1 {
-                let axis = i / 2;
-                self.status &= !((1 << axis) | (0x10 << axis));
-                self.update_summary_bits();
-            }
-        }
+        self.status.on_read(reg);
         v
     }
-
-    /// Device faults to inject.
-    pub fn faults_mut(&mut self) -> &mut DeviceFaults {
-        &mut self.faults
-    }
-}
-
-impl TwiTarget for L3gSim {
-    fn address(&self) -> u8 {
-        self.address
-    }
-
-    fn on_start(&mut self, read: bool) -> bool {
-        if !self.faults.accept_address() {
-            return false;
-        }
-        self.pointer.start(read);
-        true
-    }
-
-    fn on_write(&mut self, byte: u8) -> bool {
-        if !self.faults.accept_data() {
-            return false;
-        }
-        if let Some(reg) = self.pointer.write(byte) {
-            self.write_register(reg, byte);
-        }
-        true
-    }
-
-    fn on_read(&mut self) -> u8 {
-        let reg = self.pointer.next();
-        self.read_register(reg)
-    }
-
-    fn on_stop(&mut self) {}
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn write(d: &mut L3gSim, bytes: &[u8]) {
-        assert!(d.on_start(false));
-        for &b in bytes {
-            assert!(d.on_write(b));
-        }
-        d.on_stop();
-    }
-
-    fn read(d: &mut L3gSim, sub: u8, out: &mut [u8]) {
-        assert!(d.on_start(false));
-        assert!(d.on_write(sub));
-        assert!(d.on_start(true));
-        for b in out.iter_mut() {
-            *b = d.on_read();
-        }
-        d.on_stop();
-    }
+    use crate::sim::chip::test_bus::{read, write};
 
     #[test]
     fn who_am_i_per_chip() {

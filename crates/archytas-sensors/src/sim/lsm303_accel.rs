@@ -2,7 +2,8 @@
 
 use archytas_math::Vector3;
 
-use super::{round_clamp, DeviceFaults, Increment, Pointer, TwiTarget};
+use super::chip::{AxisStatus, ChipCore, RegisterMap, REGISTERS};
+use super::{round_clamp, DeviceFaults, Increment};
 
 /// Which accelerometer a [`Lsm303AccelSim`] models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -19,7 +20,6 @@ const CTRL_REG1_A: u8 = 0x20;
 const CTRL_REG4_A: u8 = 0x23;
 const CTRL_REG5_A: u8 = 0x24;
 const STATUS_REG_A: u8 = 0x27;
-const OUT_X_L_A: u8 = 0x28;
 
 /// 1 g in m/s² (the chips' "mg" are standard gravity).
 const G: f32 = archytas_math::STANDARD_GRAVITY as f32;
@@ -35,34 +35,21 @@ const G: f32 = archytas_math::STANDARD_GRAVITY as f32;
 #[derive(Clone, Debug)]
 pub struct Lsm303AccelSim {
     chip: SimAccelChip,
-    address: u8,
-    regs: [u8; 0x40],
-    pointer: Pointer,
-    force: [f32; 3],
-    out: [i16; 3],
-    raw_override: Option<[i16; 3]>,
-    status: u8,
-    faults: DeviceFaults,
-    samples: u32,
+    core: ChipCore,
+    status: AxisStatus,
 }
+
+/// Power-on register values: powered down, all axes enabled.
+const POWER_ON: &[(u8, u8)] = &[(CTRL_REG1_A, 0x07)];
 
 impl Lsm303AccelSim {
     /// A chip at 7-bit `address`, with power-on register values (powered down, CTRL_REG1_A = 0x07).
     pub fn new(chip: SimAccelChip, address: u8) -> Self {
-        let mut s = Self {
+        Self {
             chip,
-            address,
-            regs: [0; 0x40],
-            pointer: Pointer::new(Increment::Bit7),
-            force: [0.0; 3],
-            out: [0; 3],
-            raw_override: None,
-            status: 0,
-            faults: DeviceFaults::default(),
-            samples: 0,
-        };
-        s.reboot();
-        s
+            core: ChipCore::new(address, Increment::Bit7, POWER_ON),
+            status: AxisStatus::default(),
+        }
     }
 
     /// An LSM303DLHC accelerometer at 0x19.
@@ -80,11 +67,6 @@ impl Lsm303AccelSim {
         Self::new(SimAccelChip::Lsm303dlh, 0x18)
     }
 
-    fn reboot(&mut self) {
-        self.regs = [0; 0x40];
-        self.regs[CTRL_REG1_A as usize] = 0x07;
-    }
-
     /// The modelled chip.
     pub fn chip(&self) -> SimAccelChip {
         self.chip
@@ -93,20 +75,19 @@ impl Lsm303AccelSim {
     /// Sets the specific force (m/s², chip frame; level and still with z up it is (0, 0, +9.81)) and latches
     /// a new sample if the chip is measuring.
     pub fn set_specific_force(&mut self, force: Vector3<f32>) {
-        self.force = [force.x, force.y, force.z];
-        self.raw_override = None;
+        self.core.set_stimulus(force);
         self.sample();
     }
 
     /// Makes the output registers read exactly `left_justified` (X, Y, Z, as 16-bit register pairs) and
     /// latches a sample.
     pub fn set_raw(&mut self, left_justified: [i16; 3]) {
-        self.raw_override = Some(left_justified);
+        self.core.set_raw(left_justified);
         self.sample();
     }
 
     fn powered(&self) -> bool {
-        let c1 = self.regs[CTRL_REG1_A as usize];
+        let c1 = self.core.reg(CTRL_REG1_A);
         match self.chip {
             SimAccelChip::Lsm303dlhc => c1 >> 4 != 0,
             _ => c1 >> 5 != 0,
@@ -115,7 +96,7 @@ impl Lsm303AccelSim {
 
     /// Sensitivity from CTRL_REG4_A.FS, mg per digit of the 12-bit value.
     pub fn sensitivity_mg(&self) -> f32 {
-        let fs = (self.regs[CTRL_REG4_A as usize] >> 4) & 0x03;
+        let fs = (self.core.reg(CTRL_REG4_A) >> 4) & 0x03;
         match (self.chip, fs) {
             (_, 0) => 1.0,
             (_, 1) => 2.0,
@@ -131,9 +112,9 @@ impl Lsm303AccelSim {
         if self.chip != SimAccelChip::Lsm303dlhc {
             return 0;
         }
-        if self.regs[CTRL_REG1_A as usize] & 0x08 != 0 {
+        if self.core.reg(CTRL_REG1_A) & 0x08 != 0 {
             4
-        } else if self.regs[CTRL_REG4_A as usize] & 0x08 != 0 {
+        } else if self.core.reg(CTRL_REG4_A) & 0x08 != 0 {
             0
         } else {
             2
@@ -145,70 +126,38 @@ impl Lsm303AccelSim {
         if !self.powered() {
             return;
         }
-        let ctrl1 = self.regs[CTRL_REG1_A as usize];
+        let axes = self.core.reg(CTRL_REG1_A) & 0x07;
         let sens = self.sensitivity_mg();
         let drop = self.dropped_bits();
-        for axis in 0..3 {
-            if ctrl1 & (1 << axis) == 0 {
-                continue;
-            }
-            self.out[axis] = match self.raw_override {
-                Some(c) => c[axis],
-                None => {
-                    let mg = self.force[axis] / G * 1000.0;
-                    let counts = round_clamp(mg / sens, -2048, 2047);
-                    let counts = (counts >> drop) << drop;
-                    (counts << 4) as i16
-                }
-            };
-            if self.status & (1 << axis) != 0 {
-                self.status |= 0x10 << axis;
-            }
-            self.status |= 1 << axis;
-        }
-        self.update_summary_bits();
-        self.samples = self.samples.wrapping_add(1);
-    }
-
-    fn update_summary_bits(&mut self) {
-        if self.status & 0x07 == 0x07 {
-            self.status |= 0x08;
-        } else {
-            self.status &= !0x08;
-        }
-        if self.status & 0x70 != 0 {
-            self.status |= 0x80;
-        } else {
-            self.status &= !0x80;
-        }
+        self.core.latch(axes, |_, force| {
+            let mg = force / G * 1000.0;
+            let counts = round_clamp(mg / sens, -2048, 2047);
+            let counts = (counts >> drop) << drop;
+            (counts << 4) as i16
+        });
+        self.status.latched(axes);
     }
 
     /// Number of samples latched so far.
     pub fn sample_count(&self) -> u32 {
-        self.samples
+        self.core.sample_count()
     }
 
     /// The current output registers (X, Y, Z; 16-bit left-justified).
     pub fn output(&self) -> [i16; 3] {
-        self.out
+        self.core.output()
     }
 
     /// A register's value as the master would read it, without read side effects.
     pub fn register(&self, reg: u8) -> u8 {
         let reg = reg & 0x7F;
+        let big_endian = self.core.reg(CTRL_REG4_A) & 0x40 != 0;
+        if let Some(byte) = AxisStatus::output_register(&self.core, reg, big_endian) {
+            return byte;
+        }
         match reg {
-            STATUS_REG_A => self.status,
-            0x28..=0x2D => {
-                let i = (reg - OUT_X_L_A) as usize;
-                let v = self.out[i / 2];
-                let big_endian = self.regs[CTRL_REG4_A as usize] & 0x40 != 0;
-                if (i % 2 == 0) != big_endian {
-                    v as u8
-                } else {
-                    (v >> 8) as u8
-                }
-            }
-            r if (r as usize) < self.regs.len() => self.regs[r as usize],
+            STATUS_REG_A => self.status.bits(),
+            r if (r as usize) < REGISTERS => self.core.reg(r),
             _ => 0,
         }
     }
@@ -222,15 +171,30 @@ impl Lsm303AccelSim {
         }
     }
 
+    /// Device faults to inject.
+    pub fn faults_mut(&mut self) -> &mut DeviceFaults {
+        self.core.faults_mut()
+    }
+}
+
+impl RegisterMap for Lsm303AccelSim {
+    fn core(&self) -> &ChipCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut ChipCore {
+        &mut self.core
+    }
+
     fn write_register(&mut self, reg: u8, value: u8) {
         if !self.writable(reg) {
             return;
         }
         if reg == CTRL_REG5_A && value & 0x80 != 0 && self.chip == SimAccelChip::Lsm303dlhc {
-            self.reboot();
+            self.core.reset_registers();
             return;
         }
-        self.regs[reg as usize] = value;
+        self.core.regs[reg as usize] = value;
         if reg == CTRL_REG1_A {
             self.sample();
         }
@@ -238,75 +202,15 @@ impl Lsm303AccelSim {
 
     fn read_register(&mut self, reg: u8) -> u8 {
         let v = self.register(reg);
-        if let 0x28..=0x2D = reg {
-            let i = (reg - OUT_X_L_A) as usize;
-            if i % 2 == 1 {
-                let axis = i / 2;
-                self.status &= !((1 << axis) | (0x10 << axis));
-                self.update_summary_bits();
-            }
-        }
+        self.status.on_read(reg);
         v
     }
-
-    /// Device faults to inject.
-    pub fn faults_mut(&mut self) -> &mut DeviceFaults {
-        &mut self.faults
-    }
-}
-
-impl TwiTarget for Lsm303AccelSim {
-    fn address(&self) -> u8 {
-        self.address
-    }
-
-    fn on_start(&mut self, read: bool) -> bool {
-        if !self.faults.accept_address() {
-            return false;
-        }
-        self.pointer.start(read);
-        true
-    }
-
-    fn on_write(&mut self, byte: u8) -> bool {
-        if !self.faults.accept_data() {
-            return false;
-        }
-        if let Some(reg) = self.pointer.write(byte) {
-            self.write_register(reg, byte);
-        }
-        true
-    }
-
-    fn on_read(&mut self) -> u8 {
-        let reg = self.pointer.next();
-        self.read_register(reg)
-    }
-
-    fn on_stop(&mut self) {}
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn write(d: &mut Lsm303AccelSim, bytes: &[u8]) {
-        assert!(d.on_start(false));
-        for &b in bytes {
-            assert!(d.on_write(b));
-        }
-        d.on_stop();
-    }
-
-    fn read(d: &mut Lsm303AccelSim, sub: u8, out: &mut [u8]) {
-        assert!(d.on_start(false));
-        assert!(d.on_write(sub));
-        assert!(d.on_start(true));
-        for b in out.iter_mut() {
-            *b = d.on_read();
-        }
-        d.on_stop();
-    }
+    use crate::sim::chip::test_bus::{read, write};
 
     #[test]
     fn seed_dlhc_setting_one_g_on_z() {

@@ -2,7 +2,8 @@
 
 use archytas_math::Vector3;
 
-use super::{round_clamp, DeviceFaults, Increment, Pointer, TwiTarget};
+use super::chip::{ChipCore, RegisterMap};
+use super::{round_clamp, DeviceFaults, Increment};
 
 /// Which magnetometer a [`Lsm303MagSim`] models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -57,39 +58,24 @@ pub const MAG_OVERFLOW: i16 = -4096;
 #[derive(Clone, Debug)]
 pub struct Lsm303MagSim {
     chip: SimMagChip,
-    address: u8,
-    regs: [u8; 0x40],
-    pointer: Pointer,
-    field: [f32; 3],
-    out: [i16; 3],
-    raw_override: Option<[i16; 3]>,
+    core: ChipCore,
     temperature: i16,
     drdy: bool,
     read_mask: u8,
-    faults: DeviceFaults,
-    samples: u32,
 }
+
+/// Power-on register values: 15 Hz, ±1.3 gauss, sleep.
+const POWER_ON: &[(u8, u8)] = &[(CRA_REG_M, 0x10), (CRB_REG_M, 0x20), (MR_REG_M, 0x03)];
 
 impl Lsm303MagSim {
     /// A chip at 7-bit `address` (0x1E on all three), with power-on register values.
     pub fn new(chip: SimMagChip, address: u8) -> Self {
-        let mut regs = [0; 0x40];
-        regs[CRA_REG_M as usize] = 0x10;
-        regs[CRB_REG_M as usize] = 0x20;
-        regs[MR_REG_M as usize] = 0x03;
         Self {
             chip,
-            address,
-            regs,
-            pointer: Pointer::new(Increment::Always),
-            field: [0.0; 3],
-            out: [0; 3],
-            raw_override: None,
+            core: ChipCore::new(address, Increment::Always, POWER_ON),
             temperature: 0,
             drdy: false,
             read_mask: 0,
-            faults: DeviceFaults::default(),
-            samples: 0,
         }
     }
 
@@ -115,14 +101,13 @@ impl Lsm303MagSim {
 
     /// Sets the magnetic field (µT, chip frame) and latches a new sample if converting.
     pub fn set_field(&mut self, field: Vector3<f32>) {
-        self.field = [field.x, field.y, field.z];
-        self.raw_override = None;
+        self.core.set_stimulus(field);
         self.sample();
     }
 
     /// Makes the outputs read exactly `counts` (X, Y, Z) and latches a sample.
     pub fn set_raw(&mut self, counts: [i16; 3]) {
-        self.raw_override = Some(counts);
+        self.core.set_raw(counts);
         self.sample();
     }
 
@@ -133,7 +118,7 @@ impl Lsm303MagSim {
 
     /// Gain from CRB_REG_M.GN, (XY, Z) in LSB/gauss. GN = 0 is not a valid setting; the model uses GN = 1.
     pub fn gain(&self) -> (f32, f32) {
-        let gn = (self.regs[CRB_REG_M as usize] >> 5) as usize;
+        let gn = (self.core.reg(CRB_REG_M) >> 5) as usize;
         let table = match self.chip {
             SimMagChip::Lsm303dlh => &GAIN_DLH,
             _ => &GAIN_DLHC_DLM,
@@ -143,41 +128,35 @@ impl Lsm303MagSim {
 
     /// Latches a conversion of the current stimulus if in continuous or single mode.
     pub fn sample(&mut self) {
-        let mode = self.regs[MR_REG_M as usize] & 0x03;
+        let mode = self.core.reg(MR_REG_M) & 0x03;
         if mode >= 2 {
             return; // sleep
         }
         let (xy, z) = self.gain();
-        for axis in 0..3 {
-            self.out[axis] = match self.raw_override {
-                Some(c) => c[axis],
-                None => {
-                    let gain = if axis == 2 { z } else { xy };
-                    let counts = round_clamp(self.field[axis] * 0.01 * gain, -4097, 4097);
-                    if (-2048..=2047).contains(&counts) {
-                        counts as i16
-                    } else {
-                        MAG_OVERFLOW
-                    }
-                }
-            };
-        }
+        self.core.latch(0x07, |axis, field| {
+            let gain = if axis == 2 { z } else { xy };
+            let counts = round_clamp(field * 0.01 * gain, -4097, 4097);
+            if (-2048..=2047).contains(&counts) {
+                counts as i16
+            } else {
+                MAG_OVERFLOW
+            }
+        });
         self.drdy = true;
         self.read_mask = 0;
-        self.samples = self.samples.wrapping_add(1);
         if mode == 1 {
-            self.regs[MR_REG_M as usize] = (self.regs[MR_REG_M as usize] & !0x03) | 0x03;
+            self.core.regs[MR_REG_M as usize] = (self.core.reg(MR_REG_M) & !0x03) | 0x03;
         }
     }
 
     /// Number of conversions latched so far.
     pub fn sample_count(&self) -> u32 {
-        self.samples
+        self.core.sample_count()
     }
 
     /// The current output counts (X, Y, Z).
     pub fn output(&self) -> [i16; 3] {
-        self.out
+        self.core.output()
     }
 
     /// Which axis (0 = X, 1 = Y, 2 = Z) the output register pair at `reg` (0x03, 0x05, 0x07) holds.
@@ -196,12 +175,7 @@ impl Lsm303MagSim {
         match reg {
             0x03..=0x08 => {
                 let i = reg - 0x03;
-                let v = self.out[self.axis_at(i / 2)];
-                if i % 2 == 0 {
-                    (v >> 8) as u8
-                } else {
-                    v as u8
-                }
+                self.core.output_byte(self.axis_at(i / 2), i % 2 == 0)
             }
             SR_REG_M => (self.drdy as u8) | (((self.read_mask != 0 && self.drdy) as u8) << 1),
             0x0A => b'H',
@@ -213,16 +187,31 @@ impl Lsm303MagSim {
             },
             TEMP_OUT_H_M if self.chip == SimMagChip::Lsm303dlhc => (self.temperature >> 4) as u8,
             TEMP_OUT_L_M if self.chip == SimMagChip::Lsm303dlhc => ((self.temperature & 0x0F) << 4) as u8,
-            CRA_REG_M | CRB_REG_M | MR_REG_M => self.regs[reg as usize],
+            CRA_REG_M | CRB_REG_M | MR_REG_M => self.core.reg(reg),
             _ => 0,
         }
     }
 
+    /// Device faults to inject.
+    pub fn faults_mut(&mut self) -> &mut DeviceFaults {
+        self.core.faults_mut()
+    }
+}
+
+impl RegisterMap for Lsm303MagSim {
+    fn core(&self) -> &ChipCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut ChipCore {
+        &mut self.core
+    }
+
     fn write_register(&mut self, reg: u8, value: u8) {
         match reg {
-            CRA_REG_M | CRB_REG_M => self.regs[reg as usize] = value,
+            CRA_REG_M | CRB_REG_M => self.core.regs[reg as usize] = value,
             MR_REG_M => {
-                self.regs[reg as usize] = value;
+                self.core.regs[reg as usize] = value;
                 self.sample();
             }
             _ => {}
@@ -240,65 +229,12 @@ impl Lsm303MagSim {
         }
         v
     }
-
-    /// Device faults to inject.
-    pub fn faults_mut(&mut self) -> &mut DeviceFaults {
-        &mut self.faults
-    }
-}
-
-impl TwiTarget for Lsm303MagSim {
-    fn address(&self) -> u8 {
-        self.address
-    }
-
-    fn on_start(&mut self, read: bool) -> bool {
-        if !self.faults.accept_address() {
-            return false;
-        }
-        self.pointer.start(read);
-        true
-    }
-
-    fn on_write(&mut self, byte: u8) -> bool {
-        if !self.faults.accept_data() {
-            return false;
-        }
-        if let Some(reg) = self.pointer.write(byte) {
-            self.write_register(reg, byte);
-        }
-        true
-    }
-
-    fn on_read(&mut self) -> u8 {
-        let reg = self.pointer.next();
-        self.read_register(reg)
-    }
-
-    fn on_stop(&mut self) {}
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn write(d: &mut Lsm303MagSim, bytes: &[u8]) {
-        assert!(d.on_start(false));
-        for &b in bytes {
-            assert!(d.on_write(b));
-        }
-        d.on_stop();
-    }
-
-    fn read(d: &mut Lsm303MagSim, sub: u8, out: &mut [u8]) {
-        assert!(d.on_start(false));
-        assert!(d.on_write(sub));
-        assert!(d.on_start(true));
-        for b in out.iter_mut() {
-            *b = d.on_read();
-        }
-        d.on_stop();
-    }
+    use crate::sim::chip::test_bus::{read, write};
 
     #[test]
     fn dlhc_order_x_z_y_big_endian_at_1_3_gauss() {

@@ -87,6 +87,7 @@
 
 mod board;
 mod bus;
+mod chip;
 mod l3g;
 mod lsm303_accel;
 mod lsm303_mag;
