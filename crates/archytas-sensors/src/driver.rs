@@ -157,6 +157,106 @@ macro_rules! define_drivers {
             matches!(e.kind(), ErrorKind::NoAcknowledge(S::Address | S::Unknown))
         }
 
+        // Register access shared by the three chip drivers and the board driver.
+
+        /// Writes `value` to register `reg` of the chip at 7-bit `address`.
+        #[inline(never)]
+        $($asy)? fn write_reg<I2C: $I2cTrait>(
+            i2c: &mut I2C,
+            address: u8,
+            reg: u8,
+            value: u8,
+        ) -> Result<(), Error<I2C::Error>> {
+            io!(i2c.write(address, &[reg, value])).map_err(Error::Bus)
+        }
+
+        /// Reads `buf.len()` registers from sub-address `reg` of the chip at `address` (one write-read; `reg`
+        /// carries the chip's auto-increment bit where it needs one).
+        #[inline(never)]
+        $($asy)? fn read_regs<I2C: $I2cTrait>(
+            i2c: &mut I2C,
+            address: u8,
+            reg: u8,
+            buf: &mut [u8],
+        ) -> Result<(), Error<I2C::Error>> {
+            io!(i2c.write_read(address, &[reg], buf)).map_err(Error::Bus)
+        }
+
+        /// Reads the one register `reg` of the chip at `address`.
+        $($asy)? fn read_reg<I2C: $I2cTrait>(i2c: &mut I2C, address: u8, reg: u8) -> Result<u8, Error<I2C::Error>> {
+            let mut b = [0u8];
+            io!(read_regs(i2c, address, reg, &mut b))?;
+            Ok(b[0])
+        }
+
+        /// Writes `value` to the cached register `reg` if `force` is set or `value` differs from `*cached`; the
+        /// cache takes the new value only once the write succeeded. Returns whether it wrote.
+        $($asy)? fn write_cached<I2C: $I2cTrait>(
+            i2c: &mut I2C,
+            address: u8,
+            reg: u8,
+            value: u8,
+            cached: &mut u8,
+            force: bool,
+        ) -> Result<bool, Error<I2C::Error>> {
+            if !force && value == *cached {
+                return Ok(false);
+            }
+            io!(write_reg(i2c, address, reg, value))?;
+            *cached = value;
+            Ok(true)
+        }
+
+        /// Writes the gyro registers of `config` that differ from the cache `st` (all with `force`):
+        /// CTRL_REG4, then CTRL_REG1.
+        $($asy)? fn apply_gyro<I2C: $I2cTrait>(
+            i2c: &mut I2C,
+            st: &mut GyroState,
+            config: GyroConfig,
+            force: bool,
+        ) -> Result<(), Error<I2C::Error>> {
+            let (c1, c4) = (config.ctrl_reg1(), config.ctrl_reg4());
+            io!(write_cached(i2c, st.address, gyro_reg::CTRL_REG4, c4, &mut st.ctrl4, force))?;
+            io!(write_cached(i2c, st.address, gyro_reg::CTRL_REG1, c1, &mut st.ctrl1, force))?;
+            Ok(())
+        }
+
+        /// Writes the accelerometer registers of `config` that differ from the cache `st` (all with `force`):
+        /// CTRL_REG4_A, then CTRL_REG1_A. A setting the chip does not have is [`Error::InvalidInput`] (nothing
+        /// is written).
+        $($asy)? fn apply_accel<I2C: $I2cTrait>(
+            i2c: &mut I2C,
+            st: &mut AccelState,
+            config: AccelConfig,
+            force: bool,
+        ) -> Result<(), Error<I2C::Error>> {
+            let (c1, c4) = config.registers(st.chip).ok_or(Error::InvalidInput)?;
+            io!(write_cached(i2c, st.address, accel_reg::CTRL_REG4_A, c4, &mut st.ctrl4, force))?;
+            io!(write_cached(i2c, st.address, accel_reg::CTRL_REG1_A, c1, &mut st.ctrl1, force))?;
+            Ok(())
+        }
+
+        /// Writes the magnetometer registers of `config` that differ from the cache `st` (all with `force`):
+        /// CRA_REG_M, CRB_REG_M, then MR_REG_M. A setting the chip does not have is [`Error::InvalidInput`].
+        $($asy)? fn apply_mag<I2C: $I2cTrait>(
+            i2c: &mut I2C,
+            st: &mut MagState,
+            config: MagConfig,
+            force: bool,
+        ) -> Result<(), Error<I2C::Error>> {
+            let (cra, crb, mr) = config.registers(st.chip).ok_or(Error::InvalidInput)?;
+            io!(write_cached(i2c, st.address, mag_reg::CRA_REG_M, cra, &mut st.cra, force))?;
+            io!(write_cached(i2c, st.address, mag_reg::CRB_REG_M, crb, &mut st.crb, force))?;
+            if io!(write_cached(i2c, st.address, mag_reg::MR_REG_M, mr, &mut st.mr, force))?
+                && config.mode == MagMode::Single
+            {
+                // After a single conversion the chip returns to sleep by itself: cache that, so the next
+                // `set_mode(Single)` writes again and other setters do not start conversions.
+                st.mr = 0x03;
+            }
+            Ok(())
+        }
+
         /// Driver for an L3G-family gyroscope (L3GD20, L3GD20H, L3G4200D, I3G4250D) on I2C.
         ///
         /// Owns the bus; [`destroy`](Self::destroy) gives it back. The constructor does no I/O; [`init`](Self::init)
@@ -197,27 +297,16 @@ macro_rules! define_drivers {
         }
 
         impl<I2C: $I2cTrait> L3g<I2C> {
-            #[inline(never)]
-            $($asy)? fn write_reg(&mut self, reg: u8, value: u8) -> Result<(), Error<I2C::Error>> {
-                io!(self.i2c.write(self.st.address, &[reg, value])).map_err(Error::Bus)
-            }
-
-            #[inline(never)]
-            $($asy)? fn read_regs(&mut self, reg: u8, buf: &mut [u8]) -> Result<(), Error<I2C::Error>> {
-                io!(self.i2c.write_read(self.st.address, &[reg], buf)).map_err(Error::Bus)
-            }
-
             /// Reads WHO_AM_I and records which chip answered. An unknown id is
             /// [`Error::UnknownDevice`] with the value read.
             pub $($asy)? fn identify(&mut self) -> Result<GyroChip, Error<I2C::Error>> {
-                let mut id = [0u8];
-                io!(self.read_regs(gyro_reg::WHO_AM_I, &mut id))?;
-                match GyroChip::from_who_am_i(id[0]) {
+                let id = io!(read_reg(&mut self.i2c, self.st.address, gyro_reg::WHO_AM_I))?;
+                match GyroChip::from_who_am_i(id) {
                     Some(chip) => {
                         self.st.chip = Some(chip);
                         Ok(chip)
                     }
-                    None => Err(Error::UnknownDevice { address: self.st.address, who_am_i: id[0] }),
+                    None => Err(Error::UnknownDevice { address: self.st.address, who_am_i: id }),
                 }
             }
 
@@ -230,16 +319,7 @@ macro_rules! define_drivers {
             }
 
             $($asy)? fn apply(&mut self, config: GyroConfig, force: bool) -> Result<(), Error<I2C::Error>> {
-                let (c1, c4) = (config.ctrl_reg1(), config.ctrl_reg4());
-                if force || c4 != self.st.ctrl4 {
-                    io!(self.write_reg(gyro_reg::CTRL_REG4, c4))?;
-                    self.st.ctrl4 = c4;
-                }
-                if force || c1 != self.st.ctrl1 {
-                    io!(self.write_reg(gyro_reg::CTRL_REG1, c1))?;
-                    self.st.ctrl1 = c1;
-                }
-                Ok(())
+                io!(apply_gyro(&mut self.i2c, &mut self.st, config, force))
             }
 
             /// Applies `config`, writing only the registers that change (CTRL_REG4 first, then CTRL_REG1).
@@ -291,23 +371,20 @@ macro_rules! define_drivers {
 
             /// Reads STATUS_REG (data available, overrun).
             pub $($asy)? fn status(&mut self) -> Result<DataStatus, Error<I2C::Error>> {
-                let mut b = [0u8];
-                io!(self.read_regs(gyro_reg::STATUS_REG, &mut b))?;
-                Ok(DataStatus(b[0]))
+                Ok(DataStatus(io!(read_reg(&mut self.i2c, self.st.address, gyro_reg::STATUS_REG))?))
             }
 
             /// Reads the six output registers in one auto-increment read (chip axes).
             pub $($asy)? fn angular_rate(&mut self) -> Result<AngularRate, Error<I2C::Error>> {
                 let mut b = [0u8; 6];
-                io!(self.read_regs(gyro_reg::OUT_X_L | gyro_reg::AUTO_INCREMENT, &mut b))?;
+                let reg = gyro_reg::OUT_X_L | gyro_reg::AUTO_INCREMENT;
+                io!(read_regs(&mut self.i2c, self.st.address, reg, &mut b))?;
                 Ok(AngularRate::from_bytes(b, self.config().full_scale))
             }
 
             /// Reads OUT_TEMP: −1 digit per °C around an unspecified offset (differences only).
             pub $($asy)? fn temperature_raw(&mut self) -> Result<i8, Error<I2C::Error>> {
-                let mut b = [0u8];
-                io!(self.read_regs(gyro_reg::OUT_TEMP, &mut b))?;
-                Ok(b[0] as i8)
+                Ok(io!(read_reg(&mut self.i2c, self.st.address, gyro_reg::OUT_TEMP))? as i8)
             }
         }
 
@@ -363,36 +440,16 @@ macro_rules! define_drivers {
         }
 
         impl<I2C: $I2cTrait> Lsm303Accel<I2C> {
-            #[inline(never)]
-            $($asy)? fn write_reg(&mut self, reg: u8, value: u8) -> Result<(), Error<I2C::Error>> {
-                io!(self.i2c.write(self.st.address, &[reg, value])).map_err(Error::Bus)
-            }
-
-            #[inline(never)]
-            $($asy)? fn read_regs(&mut self, reg: u8, buf: &mut [u8]) -> Result<(), Error<I2C::Error>> {
-                io!(self.i2c.write_read(self.st.address, &[reg], buf)).map_err(Error::Bus)
-            }
-
             /// Checks the chip answers (reads CTRL_REG1_A), then writes all cached settings (CTRL_REG4_A, then
             /// CTRL_REG1_A).
             pub $($asy)? fn init(&mut self) -> Result<(), Error<I2C::Error>> {
-                let mut b = [0u8];
-                io!(self.read_regs(accel_reg::CTRL_REG1_A, &mut b))?;
+                io!(read_reg(&mut self.i2c, self.st.address, accel_reg::CTRL_REG1_A))?;
                 let config = self.config();
                 io!(self.apply(config, true))
             }
 
             $($asy)? fn apply(&mut self, config: AccelConfig, force: bool) -> Result<(), Error<I2C::Error>> {
-                let (c1, c4) = config.registers(self.st.chip).ok_or(Error::InvalidInput)?;
-                if force || c4 != self.st.ctrl4 {
-                    io!(self.write_reg(accel_reg::CTRL_REG4_A, c4))?;
-                    self.st.ctrl4 = c4;
-                }
-                if force || c1 != self.st.ctrl1 {
-                    io!(self.write_reg(accel_reg::CTRL_REG1_A, c1))?;
-                    self.st.ctrl1 = c1;
-                }
-                Ok(())
+                io!(apply_accel(&mut self.i2c, &mut self.st, config, force))
             }
 
             /// Applies `config`, writing only the registers that change. A setting the chip does not have is
@@ -449,15 +506,14 @@ macro_rules! define_drivers {
 
             /// Reads STATUS_REG_A.
             pub $($asy)? fn status(&mut self) -> Result<DataStatus, Error<I2C::Error>> {
-                let mut b = [0u8];
-                io!(self.read_regs(accel_reg::STATUS_REG_A, &mut b))?;
-                Ok(DataStatus(b[0]))
+                Ok(DataStatus(io!(read_reg(&mut self.i2c, self.st.address, accel_reg::STATUS_REG_A))?))
             }
 
             /// Reads the six output registers in one auto-increment read (chip axes).
             pub $($asy)? fn acceleration(&mut self) -> Result<Acceleration, Error<I2C::Error>> {
                 let mut b = [0u8; 6];
-                io!(self.read_regs(accel_reg::OUT_X_L_A | accel_reg::AUTO_INCREMENT, &mut b))?;
+                let reg = accel_reg::OUT_X_L_A | accel_reg::AUTO_INCREMENT;
+                io!(read_regs(&mut self.i2c, self.st.address, reg, &mut b))?;
                 Ok(Acceleration::from_bytes(b, self.st.mg_per_digit(), self.st.resolution_bits()))
             }
         }
@@ -496,23 +552,12 @@ macro_rules! define_drivers {
         }
 
         impl<I2C: $I2cTrait> Lsm303Mag<I2C> {
-            #[inline(never)]
-            $($asy)? fn write_reg(&mut self, reg: u8, value: u8) -> Result<(), Error<I2C::Error>> {
-                io!(self.i2c.write(self.st.address, &[reg, value])).map_err(Error::Bus)
-            }
-
-            #[inline(never)]
-            $($asy)? fn read_regs(&mut self, reg: u8, buf: &mut [u8]) -> Result<(), Error<I2C::Error>> {
-                io!(self.i2c.write_read(self.st.address, &[reg], buf)).map_err(Error::Bus)
-            }
-
             /// Reads IRA..IRC and WHO_AM_I_M.
             pub $($asy)? fn identify(&mut self) -> Result<MagIdentity, Error<I2C::Error>> {
                 let mut ir = [0u8; 3];
-                io!(self.read_regs(mag_reg::IRA_REG_M, &mut ir))?;
-                let mut id = [0u8];
-                io!(self.read_regs(mag_reg::WHO_AM_I_M, &mut id))?;
-                Ok(MagIdentity { ir, who_am_i: id[0] })
+                io!(read_regs(&mut self.i2c, self.st.address, mag_reg::IRA_REG_M, &mut ir))?;
+                let who_am_i = io!(read_reg(&mut self.i2c, self.st.address, mag_reg::WHO_AM_I_M))?;
+                Ok(MagIdentity { ir, who_am_i })
             }
 
             /// Checks IRA..IRC = "H43" ([`Error::UnknownDevice`] with IRA otherwise), then writes all cached
@@ -528,22 +573,7 @@ macro_rules! define_drivers {
             }
 
             $($asy)? fn apply(&mut self, config: MagConfig, force: bool) -> Result<(), Error<I2C::Error>> {
-                let (cra, crb, mr) = config.registers(self.st.chip).ok_or(Error::InvalidInput)?;
-                if force || cra != self.st.cra {
-                    io!(self.write_reg(mag_reg::CRA_REG_M, cra))?;
-                    self.st.cra = cra;
-                }
-                if force || crb != self.st.crb {
-                    io!(self.write_reg(mag_reg::CRB_REG_M, crb))?;
-                    self.st.crb = crb;
-                }
-                if force || mr != self.st.mr {
-                    io!(self.write_reg(mag_reg::MR_REG_M, mr))?;
-                    // After a single conversion the chip returns to sleep by itself: cache that, so the next
-                    // `set_mode(Single)` writes again and other setters do not start conversions.
-                    self.st.mr = if config.mode == MagMode::Single { 0x03 } else { mr };
-                }
-                Ok(())
+                io!(apply_mag(&mut self.i2c, &mut self.st, config, force))
             }
 
             /// Applies `config`, writing only the registers that change.
@@ -587,16 +617,14 @@ macro_rules! define_drivers {
 
             /// Reads SR_REG_M.
             pub $($asy)? fn status(&mut self) -> Result<MagStatus, Error<I2C::Error>> {
-                let mut b = [0u8];
-                io!(self.read_regs(mag_reg::SR_REG_M, &mut b))?;
-                Ok(MagStatus(b[0]))
+                Ok(MagStatus(io!(read_reg(&mut self.i2c, self.st.address, mag_reg::SR_REG_M))?))
             }
 
             /// Reads the six output registers (one read; the pointer auto-increments) and reorders them to
             /// X, Y, Z (chip axes).
             pub $($asy)? fn magnetic_field(&mut self) -> Result<MagneticField, Error<I2C::Error>> {
                 let mut b = [0u8; 6];
-                io!(self.read_regs(mag_reg::OUT_X_H_M, &mut b))?;
+                io!(read_regs(&mut self.i2c, self.st.address, mag_reg::OUT_X_H_M, &mut b))?;
                 Ok(MagneticField::from_bytes(b, self.st.chip, self.st.lsb_per_gauss()))
             }
 
@@ -607,7 +635,7 @@ macro_rules! define_drivers {
                     return Err(Error::InvalidInput);
                 }
                 let mut b = [0u8; 2];
-                io!(self.read_regs(mag_reg::TEMP_OUT_H_M, &mut b))?;
+                io!(read_regs(&mut self.i2c, self.st.address, mag_reg::TEMP_OUT_H_M, &mut b))?;
                 Ok(crate::mag::temperature_counts(b[0], b[1]))
             }
         }
@@ -698,14 +726,13 @@ macro_rules! define_drivers {
 
                 let mut accel_address = None;
                 for address in [crate::accel::address::SA0_HIGH, crate::accel::address::SA0_LOW] {
-                    let mut b = [0u8];
-                    match io!(self.i2c.write_read(address, &[accel_reg::CTRL_REG1_A], &mut b)) {
-                        Ok(()) => {
+                    match io!(read_reg(&mut self.i2c, address, accel_reg::CTRL_REG1_A)) {
+                        Ok(_) => {
                             accel_address = Some(address);
                             break;
                         }
-                        Err(e) if is_nack(&e) => continue,
-                        Err(e) => return Err(Error::Bus(e)),
+                        Err(Error::Bus(e)) if is_nack(&e) => continue,
+                        Err(e) => return Err(e),
                     }
                 }
                 let accel_address = accel_address.ok_or(Error::NotDetected(Sensor::Accel))?;
@@ -767,18 +794,10 @@ macro_rules! define_drivers {
                 s.accel.registers(self.accel.chip).ok_or(Error::InvalidInput)?;
                 s.mag.registers(self.mag.chip).ok_or(Error::InvalidInput)?;
 
-                let mut g = L3g { i2c: &mut self.i2c, st: self.gyro };
-                let r = io!(g.apply(s.gyro, true));
-                self.gyro = g.st;
-                r?;
-                let mut a = Lsm303Accel { i2c: &mut self.i2c, st: self.accel };
-                let r = io!(a.apply(s.accel, true));
-                self.accel = a.st;
-                r?;
-                let mut m = Lsm303Mag { i2c: &mut self.i2c, st: self.mag };
-                let r = io!(m.apply(s.mag, true));
-                self.mag = m.st;
-                r?;
+                // The caches follow every write that went through, also when a later one fails.
+                io!(apply_gyro(&mut self.i2c, &mut self.gyro, s.gyro, true))?;
+                io!(apply_accel(&mut self.i2c, &mut self.accel, s.accel, true))?;
+                io!(apply_mag(&mut self.i2c, &mut self.mag, s.mag, true))?;
 
                 let mut wait = 0;
                 if s.gyro.power != GyroPower::PowerDown {
@@ -802,20 +821,21 @@ macro_rules! define_drivers {
                 }
                 // Bytes only: the scales are applied by `read` from the cached `Scales`.
                 let mut b = [0u8; 6];
-                let address = self.gyro.address;
-                io!(self.i2c.write_read(address, &[gyro_reg::OUT_X_L | gyro_reg::AUTO_INCREMENT], &mut b))
-                    .map_err(Error::Bus)?;
-                let gyro = [i16::from_le_bytes([b[0], b[1]]), i16::from_le_bytes([b[2], b[3]]), i16::from_le_bytes([b[4], b[5]])];
-                let address = self.accel.address;
-                io!(self.i2c.write_read(address, &[accel_reg::OUT_X_L_A | accel_reg::AUTO_INCREMENT], &mut b))
-                    .map_err(Error::Bus)?;
+                let reg = gyro_reg::OUT_X_L | gyro_reg::AUTO_INCREMENT;
+                io!(read_regs(&mut self.i2c, self.gyro.address, reg, &mut b))?;
+                let gyro = [
+                    i16::from_le_bytes([b[0], b[1]]),
+                    i16::from_le_bytes([b[2], b[3]]),
+                    i16::from_le_bytes([b[4], b[5]]),
+                ];
+                let reg = accel_reg::OUT_X_L_A | accel_reg::AUTO_INCREMENT;
+                io!(read_regs(&mut self.i2c, self.accel.address, reg, &mut b))?;
                 let accel = [
                     i16::from_le_bytes([b[0], b[1]]) >> 4,
                     i16::from_le_bytes([b[2], b[3]]) >> 4,
                     i16::from_le_bytes([b[4], b[5]]) >> 4,
                 ];
-                let address = self.mag.address;
-                io!(self.i2c.write_read(address, &[mag_reg::OUT_X_H_M], &mut b)).map_err(Error::Bus)?;
+                io!(read_regs(&mut self.i2c, self.mag.address, mag_reg::OUT_X_H_M, &mut b))?;
                 let mag = MagneticField::from_bytes(b, self.mag.chip, (1, 1)).raw();
                 Ok(RawSample { gyro, accel, mag })
             }
