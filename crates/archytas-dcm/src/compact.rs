@@ -54,14 +54,11 @@ fn dot<T: Real>(a: &V<T>, b: &V<T>) -> T {
 /// `a × b`, as `Vector3::cross` computes it.
 #[cfg_attr(target_arch = "avr", inline(never))]
 fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
-    let mut c = [T::ZERO; 3];
-    let (mut j, mut k) = (1, 2);
-    for x in c.iter_mut() {
-        *x = a[j] * b[k] - a[k] * b[j];
-        j = k;
-        k = if k == 2 { 0 } else { k + 1 };
-    }
-    c
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// `y ← y + x·a` per component (the order `Vector3` uses for `y + x * a`).
@@ -140,6 +137,15 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
             -(T::ONE / T::lit(archytas_math::STANDARD_GRAVITY))
         } else {
             -(T::lit(SEED_GRAVITY_COUNTS / SEED_G))
+        }
+    }
+
+    /// 1 / internal accelerometer units per g.
+    fn inv_gravity() -> T {
+        if TIME_CONSTANTS {
+            T::ONE
+        } else {
+            T::lit(1.0 / SEED_GRAVITY_COUNTS)
         }
     }
 
@@ -244,7 +250,8 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
     /// `clamp(1 − 2|1 − |a|/g|, 0, 1)`, course error `R₀₀ sin h − R₁₀ cos h` along row 2, `Ω_P`
     /// and `Ω_I` updated, `Ω_I` bounded by the gyro's full scale.
     #[cfg_attr(target_arch = "avr", inline(never))]
-    fn drift_correction(&mut self, a: Option<&V<T>>, dt: T) -> UpdateFlags {
+    /// `a_norm`: |a| in g.
+    fn drift_correction(&mut self, a: Option<&V<T>>, a_norm: T, dt: T) -> UpdateFlags {
         let [kp_rp, mut ki_rp, kp_y, mut ki_y] = Self::gains();
         if TIME_CONSTANTS {
             ki_rp *= dt;
@@ -254,13 +261,7 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         let mut flags = UpdateFlags::NONE;
         let mut omega_p = [T::ZERO; 3];
         if let Some(a) = a {
-            let inv_gravity = if TIME_CONSTANTS {
-                T::ONE
-            } else {
-                T::lit(1.0 / SEED_GRAVITY_COUNTS)
-            };
-            let magnitude = dot(a, a).sqrt() * inv_gravity;
-            let w = (T::ONE - T::TWO * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
+            let w = (T::ONE - T::TWO * (T::ONE - a_norm).abs()).clamp(T::ZERO, T::ONE);
             let e = cross(a, &row2);
             if w > T::ZERO {
                 axpy(&mut omega_p, kp_rp * w, &e);
@@ -293,7 +294,9 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         } else if clamp3(&mut gyro, T::lit(GYRO_LIMIT)) {
             flags = UpdateFlags::GYRO_SATURATED;
         }
-        let mut accel_ok = usable(&accel);
+        // |f|² once: the usability test and the accelerometer weight's |a| share it.
+        let n2 = dot(&accel, &accel);
+        let mut accel_ok = finite(&accel) && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON;
         if accel_ok {
             scale(&mut accel, Self::accel_scale());
             accel_ok = finite(&accel);
@@ -307,7 +310,8 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         if gyro_ok {
             flags.insert(self.propagate(&gyro, dt));
         }
-        flags.insert(self.drift_correction(accel_ok.then_some(&accel), dt));
+        let a_norm = n2.sqrt() * (-Self::accel_scale() * Self::inv_gravity());
+        flags.insert(self.drift_correction(accel_ok.then_some(&accel), a_norm, dt));
         flags
     }
 }

@@ -290,17 +290,14 @@ impl<F: Estimator<f32>> App<F> {
             b.probe.mark(marks::FILTER_START);
             let flags = self.filter.update(gyro, accel, mag, dt);
             b.probe.mark(marks::UPDATE_DONE);
-            let e = self.filter.euler();
-            b.probe.mark(marks::FILTER_END);
             if flags.any_rejected() {
                 st |= status::REJECTED;
             }
-            self.print(&mut b.serial, &e, st);
-        } else {
-            // No new sample: the last attitude again.
-            let e = self.filter.euler();
-            self.print(&mut b.serial, &e, st);
         }
+        // Without a new sample: the last attitude again.
+        let e = self.filter.euler();
+        b.probe.mark(marks::FILTER_END);
+        self.print(&mut b.serial, &e, st);
         b.probe.mark(marks::LOOP_END);
         self.commands(b);
         true
