@@ -1,17 +1,17 @@
 //! Bus errors and NACKs at every step surface as typed errors, and the drivers stay usable afterwards.
 
 use archytas_math::Vector3;
-use archytas_sensors::sim::{L3gSim, Lsm303AccelSim, Lsm303MagSim, MinImu9Sim, SimBus, SimBusError, TwiTarget};
+use archytas_sensors::sim::{
+    L3gSim, Lsm303AccelSim, Lsm303MagSim, MinImu9Sim, SharedSimBus, SimBus, SimBusError, TwiTarget,
+};
 use archytas_sensors::{
     AccelChip, AccelConfig, BoardInfo, Error, GyroConfig, L3g, Lsm303Accel, Lsm303Mag, MagChip, MagConfig, MinImu9,
     Mounting, Sensor,
 };
 use core::cell::RefCell;
 
-struct NoDelay;
-impl embedded_hal::delay::DelayNs for NoDelay {
-    fn delay_ns(&mut self, _: u32) {}
-}
+mod common;
+use common::NoDelay;
 
 const RATE: Vector3<f32> = Vector3 {
     x: 0.5,
@@ -29,11 +29,24 @@ const FIELD: Vector3<f32> = Vector3 {
     z: 40.0,
 };
 
-fn assert_sample_ok(imu: &mut MinImu9<archytas_sensors::sim::SharedSimBus<'_, MinImu9Sim>>) {
+fn assert_sample_ok(imu: &mut MinImu9<SharedSimBus<'_, MinImu9Sim>>) {
     let s = imu.read().unwrap();
     assert!((s.gyro - RATE).norm() < 2e-3, "{:?}", s.gyro);
     assert!((s.accel - FORCE).norm() < 0.05, "{:?}", s.accel);
     assert!((s.mag - FIELD).norm() < 0.2, "{:?}", s.mag);
+}
+
+/// Moves the board (RATE, FORCE, FIELD in the body frame of `mounting`), then [`assert_sample_ok`].
+fn move_and_assert_sample_ok(
+    world: &RefCell<SimBus<MinImu9Sim>>,
+    imu: &mut MinImu9<SharedSimBus<'_, MinImu9Sim>>,
+    mounting: Mounting,
+) {
+    world
+        .borrow_mut()
+        .devices_mut()
+        .set_board_motion(mounting, RATE, FORCE, FIELD);
+    assert_sample_ok(imu);
 }
 
 /// Transactions of a MinIMU-9 v2 `init`: gyro probe, accelerometer probe, magnetometer IRA..IRC and
@@ -60,11 +73,7 @@ fn bus_error_at_every_init_step_then_recovery() {
             assert_eq!(imu.init(&mut NoDelay), Err(Error::Bus(error)), "step {step}");
             assert!(!world.borrow().failure_pending());
             assert_eq!(imu.init(&mut NoDelay), Ok(BoardInfo::V2), "retry after step {step}");
-            world
-                .borrow_mut()
-                .devices_mut()
-                .set_board_motion(Mounting::TopSide, RATE, FORCE, FIELD);
-            assert_sample_ok(&mut imu);
+            move_and_assert_sample_ok(&world, &mut imu, Mounting::TopSide);
         }
     }
 }
@@ -86,11 +95,7 @@ fn nack_at_every_init_step_is_typed_by_step() {
         };
         assert_eq!(imu.init(&mut NoDelay), Err(expected), "step {step}");
         assert_eq!(imu.init(&mut NoDelay), Ok(BoardInfo::V2), "retry after step {step}");
-        world
-            .borrow_mut()
-            .devices_mut()
-            .set_board_motion(Mounting::Underside, RATE, FORCE, FIELD);
-        assert_sample_ok(&mut imu);
+        move_and_assert_sample_ok(&world, &mut imu, Mounting::Underside);
     }
 }
 
@@ -147,21 +152,13 @@ fn device_nacks_its_address_or_a_data_byte() {
     // The gyro does not answer for one transaction, then comes back.
     world.borrow_mut().devices_mut().gyro.faults_mut().nack_address = 1;
     assert_eq!(imu.read(), Err(Error::Bus(SimBusError::NoAcknowledgeAddress)));
-    world
-        .borrow_mut()
-        .devices_mut()
-        .set_board_motion(Mounting::Underside, RATE, FORCE, FIELD);
-    assert_sample_ok(&mut imu);
+    move_and_assert_sample_ok(&world, &mut imu, Mounting::Underside);
     // A board unplugged, then plugged back.
     world.borrow_mut().devices_mut().gyro.faults_mut().absent = true;
     assert_eq!(imu.init(&mut NoDelay), Err(Error::NotDetected(Sensor::Gyro)));
     world.borrow_mut().devices_mut().gyro.faults_mut().absent = false;
     assert_eq!(imu.init(&mut NoDelay), Ok(BoardInfo::V2));
-    world
-        .borrow_mut()
-        .devices_mut()
-        .set_board_motion(Mounting::Underside, RATE, FORCE, FIELD);
-    assert_sample_ok(&mut imu);
+    move_and_assert_sample_ok(&world, &mut imu, Mounting::Underside);
 }
 
 /// After a failure at any point of `set_config`, the driver's cache says exactly what the chip holds.

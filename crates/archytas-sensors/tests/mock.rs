@@ -9,6 +9,8 @@ use embedded_hal::i2c::{ErrorKind, NoAcknowledgeSource};
 use embedded_hal_mock::eh1::delay::{CheckedDelay, NoopDelay, Transaction as D};
 use embedded_hal_mock::eh1::i2c::{Mock, Transaction as T};
 
+mod common;
+
 const GYRO: u8 = 0x6B;
 const ACC: u8 = 0x19;
 const MAG: u8 = 0x1E;
@@ -518,21 +520,8 @@ fn board_init_known_skips_probing_and_validates_first() {
 #[cfg(feature = "async")]
 mod asynchronous {
     use super::*;
+    use crate::common::block_on;
     use archytas_sensors::asynch;
-    use core::future::Future;
-    use core::pin::pin;
-    use core::task::{Context, Poll, Waker};
-
-    /// Polls a future that never waits (mocks and the simulator complete immediately).
-    fn block_on<F: Future>(f: F) -> F::Output {
-        let mut f = pin!(f);
-        let mut cx = Context::from_waker(Waker::noop());
-        loop {
-            if let Poll::Ready(v) = f.as_mut().poll(&mut cx) {
-                return v;
-            }
-        }
-    }
 
     #[test]
     fn async_board_does_the_same_transactions() {

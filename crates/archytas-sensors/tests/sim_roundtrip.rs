@@ -14,10 +14,8 @@ use proptest::prelude::*;
 
 const G: f32 = 9.80665;
 
-struct NoDelay;
-impl embedded_hal::delay::DelayNs for NoDelay {
-    fn delay_ns(&mut self, _: u32) {}
-}
+mod common;
+use common::NoDelay;
 
 fn close(a: Vector3<f32>, b: Vector3<f32>, tol: [f32; 3], what: &str) {
     let (a3, b3) = (a.to_array(), b.to_array());
@@ -409,25 +407,10 @@ proptest! {
 #[cfg(feature = "async")]
 #[test]
 fn async_board_round_trip_through_the_sim() {
-    use core::future::Future;
-    use core::pin::pin;
-    use core::task::{Context, Poll, Waker};
-    struct AsyncNoDelay;
-    impl embedded_hal_async::delay::DelayNs for AsyncNoDelay {
-        async fn delay_ns(&mut self, _: u32) {}
-    }
-    fn block_on<F: Future>(f: F) -> F::Output {
-        let mut f = pin!(f);
-        let mut cx = Context::from_waker(Waker::noop());
-        loop {
-            if let Poll::Ready(v) = f.as_mut().poll(&mut cx) {
-                return v;
-            }
-        }
-    }
+    use common::block_on;
     let world = RefCell::new(SimBus::new(MinImu9Sim::v1(SimMagChip::Lsm303dlm)));
     let mut imu = archytas_sensors::asynch::MinImu9::new(SimBus::shared(&world), Mounting::TopSide);
-    assert_eq!(block_on(imu.init(&mut AsyncNoDelay)), Ok(BoardInfo::V1_DLM));
+    assert_eq!(block_on(imu.init(&mut NoDelay)), Ok(BoardInfo::V1_DLM));
     let (rate, force, field) = (
         Vector3::new(-0.5, 0.25, 1.0),
         Vector3::new(0.0, 3.0, -9.0),
