@@ -395,7 +395,12 @@ proptest! {
         let s = imu.read().unwrap();
         let accel_lsb = if info.accel == AccelChip::Lsm303dlhc { 4e-3 * G } else { 3.9e-3 * G };
         let (xy, z) = if info.mag == MagChip::Lsm303dlh { (1055.0f32, 950.0f32) } else { (1100.0, 980.0) };
-        let d = |a: Vector3<f32>, b: Vector3<f32>| [(a.x - b.x).abs(), (a.y - b.y).abs(), (a.z - b.z).abs()];
+        // Error beyond the half-step quantisation bound, less the f32 rounding of the scaling
+        // (a few ulps of the value: at 44 m/s² that is 1e-5 m/s², which a tie can need).
+        let d = |a: Vector3<f32>, b: Vector3<f32>| {
+            let slack = |t: f32| (4.0 * f32::EPSILON * t.abs()).max(0.0);
+            [(a.x - b.x).abs() - slack(b.x), (a.y - b.y).abs() - slack(b.y), (a.z - b.z).abs() - slack(b.z)]
+        };
         for e in d(s.gyro, rate) { prop_assert!(e <= half(0.07f32.to_radians())); }
         for e in d(s.accel, force) { prop_assert!(e <= half(accel_lsb)); }
         let em = d(s.mag, field);
