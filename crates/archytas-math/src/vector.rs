@@ -255,7 +255,11 @@ mod tests {
         assert_eq!(Vector3::new(f32::INFINITY, 1.0, 0.0).try_normalize(), None);
         assert_eq!(Vector3::new(1e30_f32, 1e30, 0.0).try_normalize(), None);
         assert!(!Vector3::new(0.0, f64::NAN, 0.0).is_finite());
-        for v in [Vector3::new(1e-30_f32, 0.0, 0.0), Vector3::new(1e-10, 0.0, 0.0), Vector3::new(1e19, 0.0, 0.0)] {
+        for v in [
+            Vector3::new(1e-30_f32, 0.0, 0.0),
+            Vector3::new(1e-10, 0.0, 0.0),
+            Vector3::new(1e19, 0.0, 0.0),
+        ] {
             assert_eq!(v.is_usable_direction(), v.try_normalize().is_some(), "{v:?}");
         }
     }
