@@ -336,10 +336,18 @@ impl<T: Real, const TIME_CONSTANTS: bool> Estimator<T> for SeedDcm<T, TIME_CONST
     fn dcm(&self) -> Matrix3<T> {
         Matrix3 { m: self.r }
     }
-    /// The seed's `Euler_angles`: pitch = −asin(R₂₀), roll = atan2(R₂₁, R₂₂),
-    /// yaw = atan2(R₁₀, R₀₀) (gimbal lock as `EulerAngles::from_rotation_matrix`).
+    /// The seed's `Euler_angles` as it is: pitch = −asin(R₂₀) (argument clamped to [−1, 1]),
+    /// roll = atan2(R₂₁, R₂₂), yaw = atan2(R₁₀, R₀₀). Unlike `EulerAngles::from_rotation_matrix`
+    /// there is no gimbal-lock case: within ~16 ε of |R₂₀| = 1 roll and yaw are the angles of
+    /// near-zero entries (finite, but only their difference or sum is meaningful there).
+    #[cfg_attr(target_arch = "avr", inline(never))]
     fn euler(&self) -> EulerAngles<T> {
-        EulerAngles::from_rotation_matrix(&self.dcm())
+        let [r0, r1, r2] = &self.r;
+        EulerAngles {
+            roll: r2[1].atan2(r2[2]),
+            pitch: (-r2[0]).asin_clamped(),
+            yaw: r1[0].atan2(r0[0]),
+        }
     }
     fn reset(&mut self) {
         self.reset_state();

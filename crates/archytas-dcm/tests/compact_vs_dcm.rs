@@ -103,3 +103,23 @@ fn reset_and_bad_dt_leave_the_state_clean() {
     f.reset();
     assert_eq!(f.dcm(), archytas_math::Matrix3::identity());
 }
+
+#[test]
+fn euler_angles_are_the_seeds_formulas_and_finite_at_gimbal_lock() {
+    let mut f = SeedDcm::<f32>::seed();
+    // Pitch up 90°: rate about body y (FRD), accelerometer kept consistent, 0.5 s at π rad/s.
+    let g = Vector3::new(0.0, core::f32::consts::PI, 0.0);
+    for _ in 0..25 {
+        f.update(g, Vector3::new(0.0, 0.0, 0.0), None, 0.02);
+    }
+    let e = f.euler();
+    let r = f.dcm().m;
+    assert!((e.pitch - (-r[2][0]).clamp(-1.0, 1.0).asin()).abs() < 1e-6, "{e:?}");
+    assert!((e.pitch.to_degrees() - 90.0).abs() < 1.0, "{e:?}");
+    assert!(e.roll.is_finite() && e.yaw.is_finite(), "{e:?}");
+    // Away from the lock the seed's formulas are exactly what `EulerAngles` computes.
+    let mut f = SeedDcm::<f32>::seed();
+    f.update(Vector3::new(0.3, -0.2, 0.5), Vector3::new(0.0, 0.0, -9.81), None, 0.5);
+    let (a, b) = (f.euler(), archytas_math::EulerAngles::from_rotation_matrix(&f.dcm()));
+    assert_eq!((a.roll, a.pitch, a.yaw), (b.roll, b.pitch, b.yaw));
+}

@@ -48,23 +48,13 @@ pub fn read<I: I2c>(i2c: &mut I, addr: u8, out: &mut [i16]) -> bool {
     if i2c.write_read(addr, &[reg], &mut b).is_err() {
         return false;
     }
-    for (i, o) in out.iter_mut().take(3).enumerate() {
-        *o = if mag {
-            // X, Z, Y order.
-            let k = match i {
-                0 => 0,
-                1 => 4,
-                _ => 2,
-            };
-            i16::from_be_bytes([b[k], b[k + 1]])
-        } else {
-            let v = i16::from_le_bytes([b[2 * i], b[2 * i + 1]]);
-            if addr == ACC_ADDR {
-                v >> 4
-            } else {
-                v
-            }
-        };
+    if mag {
+        // X, Z, Y big-endian → X, Y, Z little-endian.
+        b = [b[1], b[0], b[5], b[4], b[3], b[2]];
+    }
+    let shift = if addr == ACC_ADDR { 4 } else { 0 };
+    for (o, p) in out.iter_mut().zip(b.chunks_exact(2)) {
+        *o = i16::from_le_bytes([p[0], p[1]]) >> shift;
     }
     true
 }
