@@ -199,15 +199,21 @@ impl<F: Estimator<f32>> App<F> {
     ) -> bool {
         b.serial.write_pstr(pstr!(b"!CAL:keep level and still\r\n"));
         let mut sum = [0i32; 6];
-        let mut first = [0i16; 6];
         let mut moved = false;
-        for k in 0..STARTUP_SAMPLES {
+        // The first readings are kept in `offset` until the mean replaces them.
+        for k in 0..STARTUP_SAMPLES as u8 {
             wait_us(&mut b.clock, PERIOD_US);
             if self.read_gyro_accel(&mut b.i2c) != 0 {
                 b.serial.write_pstr(pstr!(b"!ERR:read failed during calibration\r\n"));
                 return false;
             }
-            for (i, ((&v, f), s)) in self.raw.iter().zip(first.iter_mut()).zip(sum.iter_mut()).enumerate() {
+            for (i, ((&v, f), s)) in self
+                .raw
+                .iter()
+                .zip(self.offset.iter_mut())
+                .zip(sum.iter_mut())
+                .enumerate()
+            {
                 if k == 0 {
                     *f = v;
                 }
@@ -307,9 +313,14 @@ impl<F: Estimator<f32>> App<F> {
         [self.raw[6], self.raw[7], self.raw[8]]
     }
 
+    /// Readings `base..base + 3` (gyro 0, accelerometer 3) in SI units, offsets removed.
     #[inline(never)]
     fn scaled(&self, base: usize, k: f32) -> Vector3<f32> {
-        let c = |i: usize| counts_to_si(self.raw[base + i], self.offset[base + i], k);
+        // `min` bounds the index for the compiler: no bounds-check panic path.
+        let c = |i: usize| {
+            let j = (base + i).min(5);
+            counts_to_si(self.raw[j], self.offset[j], k)
+        };
         Vector3::new(c(0), c(1), c(2))
     }
 
@@ -366,12 +377,7 @@ impl<F: Estimator<f32>> App<F> {
     #[inline(never)]
     fn print<S: Sink>(&self, s: &mut S, e: &EulerAngles<f32>, st: u8) {
         s.write_pstr(pstr!(b"!ANG:"));
-        for (i, a) in [e.roll, e.pitch, e.yaw].iter().enumerate() {
-            if i > 0 {
-                s.write_byte(b',');
-            }
-            write_f32_2(s, *a * RAD_TO_DEG);
-        }
+        write_f32_list(s, &[e.roll, e.pitch, e.yaw], RAD_TO_DEG);
         if self.modes & MODE_AN != 0 {
             s.write_pstr(pstr!(b",AN:"));
             write_list(s, &self.raw);
@@ -380,19 +386,24 @@ impl<F: Estimator<f32>> App<F> {
         }
         if self.modes & MODE_DCM != 0 {
             s.write_pstr(pstr!(b",DCM:"));
-            let m = self.filter.dcm().m;
-            for (i, v) in m.iter().flatten().enumerate() {
-                if i > 0 {
-                    s.write_byte(b',');
-                }
-                write_f32_2(s, *v);
-            }
+            write_f32_list(s, self.filter.dcm().m.as_flattened(), 1.0);
         }
         if st != 0 {
             s.write_pstr(pstr!(b",ST:"));
             write_u16(s, st as u16);
         }
         s.write_pstr(pstr!(b"\r\n"));
+    }
+}
+
+/// `v[i]·k`, comma-separated, two decimals.
+#[inline(never)]
+fn write_f32_list<S: Sink + ?Sized>(s: &mut S, v: &[f32], k: f32) {
+    for (i, x) in v.iter().enumerate() {
+        if i > 0 {
+            s.write_byte(b',');
+        }
+        write_f32_2(s, *x * k);
     }
 }
 

@@ -155,7 +155,7 @@ impl Sink for Usart {
             let head = core::ptr::read_volatile(&(*r).tx_head);
             let next = head.wrapping_add(1) & (TX_LEN as u8 - 1);
             while core::ptr::read_volatile(&(*r).tx_tail) == next {}
-            core::ptr::write_volatile(&mut (*r).tx[head as usize], b);
+            core::ptr::write_volatile(&mut (*r).tx[head as usize & (TX_LEN - 1)], b);
             core::ptr::write_volatile(&mut (*r).tx_head, next);
         }
         dp().USART0.ucsr0b().write(|w| unsafe { w.bits(UCSRB_BASE | UDRIE) });
@@ -171,7 +171,7 @@ impl Serial for Usart {
             if core::ptr::read_volatile(&(*r).rx_head) == tail {
                 return None;
             }
-            let b = core::ptr::read_volatile(&(*r).rx[tail as usize]);
+            let b = core::ptr::read_volatile(&(*r).rx[tail as usize & (RX_LEN - 1)]);
             core::ptr::write_volatile(&mut (*r).rx_tail, tail.wrapping_add(1) & (RX_LEN as u8 - 1));
             Some(b)
         }
@@ -194,7 +194,7 @@ fn USART_UDRE() {
             return;
         }
         u.udr0()
-            .write(|w| w.bits(core::ptr::read_volatile(&(*r).tx[tail as usize])));
+            .write(|w| w.bits(core::ptr::read_volatile(&(*r).tx[tail as usize & (TX_LEN - 1)])));
         core::ptr::write_volatile(&mut (*r).tx_tail, tail.wrapping_add(1) & (TX_LEN as u8 - 1));
     }
 }
@@ -212,7 +212,7 @@ fn USART_RX() {
         let head = core::ptr::read_volatile(&(*r).rx_head);
         let next = head.wrapping_add(1) & (RX_LEN as u8 - 1);
         if next != core::ptr::read_volatile(&(*r).rx_tail) {
-            core::ptr::write_volatile(&mut (*r).rx[head as usize], b);
+            core::ptr::write_volatile(&mut (*r).rx[head as usize & (RX_LEN - 1)], b);
             core::ptr::write_volatile(&mut (*r).rx_head, next);
         }
     }
