@@ -112,7 +112,7 @@ pub const F32_2_MAX: f32 = 655.35;
 #[inline(never)]
 pub fn write_f32_2<S: Sink + ?Sized>(s: &mut S, x: f32) {
     if x.is_nan() {
-        s.write_bytes(b"nan");
+        s.write_pstr(crate::pstr!(b"nan"));
         return;
     }
     let h = hundredths(x);
@@ -121,7 +121,7 @@ pub fn write_f32_2<S: Sink + ?Sized>(s: &mut S, x: f32) {
     }
     match h {
         Some(h) if h <= 0xFFFF => put_u16(s, h as u16, 3, true),
-        _ => s.write_bytes(b"ovf"),
+        _ => s.write_pstr(crate::pstr!(b"ovf")),
     }
 }
 
