@@ -73,17 +73,13 @@ fn axpy<T: Real>(y: &mut V<T>, a: T, x: &V<T>) {
 /// `y ← y·a`.
 #[cfg_attr(target_arch = "avr", inline(never))]
 fn scale<T: Real>(y: &mut V<T>, a: T) {
-    for y in y.iter_mut() {
-        *y *= a;
-    }
+    *y = [y[0] * a, y[1] * a, y[2] * a];
 }
 
 /// `y ← y + x`.
 #[cfg_attr(target_arch = "avr", inline(never))]
 fn add<T: Real>(y: &mut V<T>, x: &V<T>) {
-    for (y, x) in y.iter_mut().zip(x) {
-        *y += *x;
-    }
+    *y = [y[0] + x[0], y[1] + x[1], y[2] + x[2]];
 }
 
 /// Clamps each component to `±lim`; `true` if one
@@ -110,10 +106,9 @@ fn finite<T: Real>(v: &V<T>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// `archytas-dcm`'s usability test: finite, |v|² finite and above ε³.
+/// `archytas-dcm`'s usability test: `v` finite, `n2 = |v|²` finite and above ε³.
 #[cfg_attr(target_arch = "avr", inline(never))]
-fn usable<T: Real>(v: &V<T>) -> bool {
-    let n2 = dot(v, v);
+fn usable<T: Real>(v: &V<T>, n2: T) -> bool {
     finite(v) && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON
 }
 
@@ -198,14 +193,15 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
     /// the magnetometer tilt-compensated with sin θ = −R₂₀, cos θ sin φ = R₂₁, cos θ cos φ = R₂₂.
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn compass(&mut self, m: &V<T>) -> UpdateFlags {
-        if !usable(m) {
+        let n2 = dot(m, m);
+        if !usable(m, n2) {
             return UpdateFlags::MAG_REJECTED;
         }
-        let r2 = self.r[2];
+        let r2 = &self.r[2];
         let mag_x = m[0] * (T::ONE - r2[0] * r2[0]) - r2[0] * (m[1] * r2[1] + m[2] * r2[2]);
-        let mag_y = cross(m, &r2)[0];
+        let mag_y = m[1] * r2[2] - m[2] * r2[1];
         let h2 = mag_x * mag_x + mag_y * mag_y;
-        if !(h2 > T::lit(1e-12) * dot(m, m) && h2.is_finite()) {
+        if !(h2 > T::lit(1e-12) * n2 && h2.is_finite()) {
             return UpdateFlags::MAG_IGNORED;
         }
         let inv = T::ONE / h2.sqrt();
@@ -297,7 +293,7 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         }
         // |f|² once: the usability test and the accelerometer weight's |a| share it.
         let n2 = dot(&accel, &accel);
-        let mut accel_ok = finite(&accel) && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON;
+        let mut accel_ok = usable(&accel, n2);
         if accel_ok {
             scale(&mut accel, Self::accel_scale());
             accel_ok = finite(&accel);
