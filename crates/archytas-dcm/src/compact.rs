@@ -11,7 +11,7 @@
 //! in g, integral gain per second) with the rest of the seed's structure.
 //!
 //! On the ATmega168 the full filter does not fit (~14 KB of code: its options cannot be folded
-//! away); this one is ~3.6 KB with the Euler angles. The crate's tests check it against `Dcm` sample
+//! away); this one is ~3.9 KB with the Euler angles. The crate's tests check it against `Dcm` sample
 //! by sample.
 //!
 //! Differences from `Dcm::seed()`, both on input the seed could not produce: `Normalize` has no
