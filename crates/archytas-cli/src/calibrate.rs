@@ -12,8 +12,7 @@ use archytas_calib::{
 };
 use archytas_math::{Vector3, STANDARD_GRAVITY};
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Command-line arguments of `archytas calibrate`.
 #[derive(clap::Args, Debug, Clone)]
@@ -307,29 +306,6 @@ pub fn report(log: &Log, c: &Calibration) -> String {
     s
 }
 
-/// Writes `text` to `out` through a temporary file and a rename: no partial file on error.
-fn write_atomic(out: &Path, text: &str) -> Result<(), String> {
-    let dir = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        out.file_name().map(|s| s.to_string_lossy()).unwrap_or_default(),
-        std::process::id()
-    ));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, out)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("{}: cannot write: {e}", out.display())
-    })
-}
-
 /// The subcommand: read, fit, report on stdout, write the profile. Errors (bad log with
 /// file:line, unwritable output) come back as the message for exit code 2.
 pub fn command(args: &CalibrateArgs) -> Result<(), String> {
@@ -350,7 +326,7 @@ pub fn command(args: &CalibrateArgs) -> Result<(), String> {
     print!("{}", report(&log, &c));
     if let Some(out) = &args.out {
         let json = serde_json::to_string_pretty(&c.profile).map_err(|e| e.to_string())? + "\n";
-        write_atomic(out, &json)?;
+        crate::write_atomic(out, |w| w.write_all(json.as_bytes()))?;
         println!("profile written to {}", out.display());
     }
     Ok(())

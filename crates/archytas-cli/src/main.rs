@@ -6,7 +6,6 @@ use archytas_cli::{metrics, run};
 use archytas_math::Frame;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -110,29 +109,14 @@ fn replay(path: &Path, filter: &str, no_mag: bool, frame: Option<Frame>, out: &P
     let log = log::read_log(path)?;
     let frame = log.frame_or(frame)?;
     let result = run::run_filter(spec, &log, frame, no_mag);
-    // Write next to the target, then rename: no partial file is ever left at `out`.
-    let dir = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        out.file_name().map(|s| s.to_string_lossy()).unwrap_or_default(),
-        std::process::id()
-    ));
-    let write = || -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    archytas_cli::write_atomic(out, |w| {
         writeln!(w, "t,qw,qx,qy,qz")?;
         for (row, q) in log.rows.iter().zip(&result.estimates) {
             writeln!(w, "{},{:.9},{:.9},{:.9},{:.9}", row.t, q[0], q[1], q[2], q[3])?;
         }
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, out)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Failure(format!("{}: cannot write: {e}", out.display()))
-    })?;
+        Ok(())
+    })
+    .map_err(Failure)?;
     eprintln!(
         "{}: {} rows, filter {} ({}), frame {}, written to {}",
         path.display(),
