@@ -136,18 +136,24 @@ impl<T: Real> Coefficients<T> {
         } else {
             T::ONE
         };
-        let block_len = (ratio + T::HALF).floor().to_f64().clamp(1.0, 10_000.0) as u32;
-        let block_dt = dt * T::lit(block_len as f64);
+        let block_len = (ratio + T::HALF).floor().to_f32().clamp(1.0, 10_000.0) as u32;
+        let block_dt = dt * crate::filter::count::<T>(block_len);
         let bias_ratio = if p.bias_period > block_dt {
             p.bias_period / block_dt
         } else {
             T::ONE
         };
-        let bias_blocks = (bias_ratio + T::HALF).floor().to_f64().clamp(1.0, 10_000.0) as u32;
-        let bias_dt = block_dt * T::lit(bias_blocks as f64);
+        let bias_blocks = (bias_ratio + T::HALF).floor().to_f32().clamp(1.0, 10_000.0) as u32;
+        let bias_dt = block_dt * crate::filter::count::<T>(bias_blocks);
         let bias_v = p.bias_random_walk.squared() * bias_dt;
         let bias_motion_w = p.motion_bias_noise.squared() / bias_dt;
-        let startup = (p.startup_time / block_dt).max(T::ZERO).min(T::lit(1e9)).to_f64() as u32;
+        // Integer parts taken in `T` and converted through f32 (exact for the integers that occur; no
+        // f64 on the AVR f32 path).
+        let startup = (p.startup_time / block_dt)
+            .max(T::ZERO)
+            .min(T::lit(1e9))
+            .floor()
+            .to_f32() as u32;
         Self {
             dt,
             block_len,

@@ -322,6 +322,13 @@ fn block_gain<T: Real>(period: T, nominal: T, precomputed: T, tau: T) -> T {
     }
 }
 
+/// A count as a real, without going through f64 (no soft-float f64 on the f32 path on AVR).
+/// Exact up to 2²⁴; the counts here are block lengths and start-up counters, far below.
+#[inline(always)]
+pub(crate) fn count<T: Real>(n: u32) -> T {
+    T::from_f32(n as f32)
+}
+
 /// The rotation matrix of a unit quaternion as three row vectors.
 #[inline]
 fn rows<T: Real>(q: &UnitQuaternion<T>) -> [Vector3<T>; 3] {
@@ -549,11 +556,11 @@ impl<T: Real> QuatAhrs<T> {
         let bias_max = p.bias_max;
         let mut gyro_mean = Vector3::zeros();
         if s.gyro_n > 0 {
-            gyro_mean = s.gyro_sum * (T::ONE / T::lit(s.gyro_n as f64));
+            gyro_mean = s.gyro_sum * (T::ONE / count::<T>(s.gyro_n));
         }
         let have_acc = s.acc_n > 0;
         if s.gyro_n > 0 && have_acc {
-            let acc_mean = s.acc_sum_body * (T::ONE / T::lit(s.acc_n as f64));
+            let acc_mean = s.acc_sum_body * (T::ONE / count::<T>(s.acc_n));
             let still = s.gyro_dev_max < k.rest_th_sq.0
                 && s.acc_dev_max < k.rest_th_sq.1
                 && s.rest_gyro_ref.amax() <= bias_max
@@ -581,9 +588,9 @@ impl<T: Real> QuatAhrs<T> {
         let mut corr_rate = None;
         let mut acc_dq = None;
         if have_acc {
-            let a_s = s.acc_sum_s * (T::ONE / T::lit(s.acc_n as f64));
+            let a_s = s.acc_sum_s * (T::ONE / count::<T>(s.acc_n));
             if startup {
-                let n = T::lit((s.blocks + 1) as f64);
+                let n = count::<T>(s.blocks + 1);
                 s.acc_lp.y += (a_s - s.acc_lp.y) / n;
                 s.acc_lp.v = Vector3::zeros();
             } else {
@@ -663,8 +670,8 @@ impl<T: Real> QuatAhrs<T> {
             if s.bias_blocks >= k.bias_blocks {
                 s.bias.predict(k.bias_v, k.bias_p0);
                 if s.rest && s.bias_rest_n > 0 {
-                    let n = T::lit(s.bias_rest_n as f64);
-                    let w = k.bias_rest_w * T::lit(k.bias_blocks as f64) / n;
+                    let n = count::<T>(s.bias_rest_n);
+                    let w = k.bias_rest_w * count::<T>(k.bias_blocks) / n;
                     s.bias.update_direct(s.bias_rest_sum / n, w, bias_max);
                 } else if s.bias_corr_time > T::ZERO {
                     let c = s.bias_corr_sum / s.bias_corr_time;
@@ -707,7 +714,7 @@ impl<T: Real> QuatAhrs<T> {
             let m = &mut s.mag;
             let learning = m.count < k.startup_blocks.max(1);
             m.count = m.count.saturating_add(1);
-            let cnt = T::lit(m.count as f64);
+            let cnt = count::<T>(m.count);
             if m.count == 1 {
                 m.norm = norm;
                 m.dip = dip;
