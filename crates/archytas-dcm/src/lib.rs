@@ -348,8 +348,51 @@ impl<T: Real> Coeffs<T> {
 /// squared norm is finite and above `ε³` (as [`Vector3::try_normalize`] requires).
 #[inline]
 fn usable<T: Real>(v: Vector3<T>) -> bool {
+    usable_norm2(v).is_some()
+}
+
+/// [`usable`], returning the squared norm of a usable vector (so callers need not recompute it).
+#[inline]
+fn usable_norm2<T: Real>(v: Vector3<T>) -> Option<T> {
     let n2 = v.norm_squared();
-    v.is_finite() && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON
+    (v.is_finite() && n2.is_finite() && n2 > T::EPSILON * T::EPSILON * T::EPSILON).then_some(n2)
+}
+
+/// Per-step factors that depend only on `dt` (and the parameters): recomputed when `dt`
+/// changes, not every step. Each is the very expression the step used to evaluate, so the
+/// results are unchanged to the bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct StepCoeffs<T> {
+    /// The `dt` these were computed for (0: none yet).
+    dt: T,
+    /// Integral gains of this step (`ki · dt`, or `ki` per step with seed gains).
+    ki_rp: T,
+    ki_y: T,
+    /// Low-pass factor `min(dt/τ, 1)`, and with the boost `min(dt/τ · boost, 1)`.
+    lp: T,
+    lp_boosted: T,
+    /// Decay of the held course error, `max(1 − kp_y·dt, 0)`, unboosted and boosted.
+    decay: T,
+    decay_boosted: T,
+}
+
+impl<T: Real> StepCoeffs<T> {
+    fn new(k: &Coeffs<T>, boost: T, dt: T) -> Self {
+        let (ki_rp, ki_y) = if k.ki_per_second {
+            (k.ki_rp * dt, k.ki_y * dt)
+        } else {
+            (k.ki_rp, k.ki_y)
+        };
+        Self {
+            dt,
+            ki_rp,
+            ki_y,
+            lp: (dt * k.inv_tau_lp).min(T::ONE),
+            lp_boosted: (dt * k.inv_tau_lp * boost).min(T::ONE),
+            decay: (T::ONE - k.kp_y * dt).max(T::ZERO),
+            decay_boosted: (T::ONE - k.kp_y * boost * dt).max(T::ZERO),
+        }
+    }
 }
 
 /// The learned magnetic reference (field norm and sine of the dip).
@@ -406,6 +449,8 @@ pub struct Dcm<T: Real> {
     last_step2: T,
     /// Whether the last step skipped `Normalize` (second order only).
     skipped_normalize: bool,
+    /// Factors of the last `dt`.
+    sk: StepCoeffs<T>,
 }
 
 impl<T: Real> Dcm<T> {
@@ -433,6 +478,7 @@ impl<T: Real> Dcm<T> {
             flags: UpdateFlags::NONE,
             last_step2: T::ZERO,
             skipped_normalize: false,
+            sk: StepCoeffs::default(),
         };
         f.reset();
         f
@@ -453,6 +499,7 @@ impl<T: Real> Dcm<T> {
     pub fn set_params(&mut self, params: DcmParams<T>) {
         self.params = params;
         self.k = Coeffs::new(&params);
+        self.sk = StepCoeffs::default();
     }
     /// Sets the DCM (body → NED); re-orthonormalised. Ignored (returns `false`) if degenerate.
     pub fn set_dcm(&mut self, dcm: Matrix3<T>) -> bool {
@@ -582,12 +629,11 @@ impl<T: Real> Dcm<T> {
     }
 
     /// Magnetic-disturbance check; `true` if the sample may be used.
-    fn mag_accepted(&mut self, m: Vector3<T>, dt: T) -> bool {
+    fn mag_accepted(&mut self, m: Vector3<T>, n2: T, dt: T) -> bool {
         let Some(rej) = self.params.mag_rejection else {
             return true;
         };
         let r = &mut self.mag_ref;
-        let n2 = m.norm_squared();
         let down = m.dot(self.dcm.row(2));
         if !r.learned {
             let norm = n2.sqrt();
@@ -658,16 +704,16 @@ impl<T: Real> Dcm<T> {
     /// step's roll and pitch).
     /// Returns the sample when it is to be used after propagation ([`YawSource::Horizontal`]).
     #[cfg_attr(target_arch = "avr", inline(never))]
-    fn compass(&mut self, m: Vector3<T>, dt: T, flags: &mut UpdateFlags) -> Option<Vector3<T>> {
-        if !usable(m) {
+    fn compass(&mut self, m: Vector3<T>, dt: T, flags: &mut UpdateFlags) -> Option<(Vector3<T>, T)> {
+        let Some(n2) = usable_norm2(m) else {
             flags.insert(UpdateFlags::MAG_REJECTED);
             return None;
-        }
+        };
         if self.params.align_on_start && self.aligned && !self.yaw_aligned {
             let d = self.dcm.row(2);
             self.align(d, Some(m));
         }
-        if !self.mag_accepted(m, dt) {
+        if !self.mag_accepted(m, n2, dt) {
             flags.insert(UpdateFlags::MAG_IGNORED | UpdateFlags::MAG_DISTURBED);
             return None;
         }
@@ -680,7 +726,7 @@ impl<T: Real> Dcm<T> {
                 let mag_x = m.x * (T::ONE - r20 * r20) - r20 * (m.y * r21 + m.z * r22);
                 let mag_y = m.y * r22 - m.z * r21;
                 let h2 = mag_x * mag_x + mag_y * mag_y;
-                let defined = h2 > T::lit(1e-12) * m.norm_squared() && h2.is_finite();
+                let defined = h2 > T::lit(1e-12) * n2 && h2.is_finite();
                 if !defined {
                     flags.insert(UpdateFlags::MAG_IGNORED);
                     return None;
@@ -691,7 +737,7 @@ impl<T: Real> Dcm<T> {
                 None
             }
             // Computed after propagation, from the new DCM.
-            YawSource::Horizontal => Some(m),
+            YawSource::Horizontal => Some((m, n2)),
         }
     }
 
@@ -775,7 +821,13 @@ impl<T: Real> Dcm<T> {
     /// `clamp(1 − 2|1 − |a|/g|, 0, 1)`, course error from the heading (or the horizontal field),
     /// `Ω_P` and `Ω_I` updated; then the integrator bound.
     #[cfg_attr(target_arch = "avr", inline(never))]
-    fn drift_correction(&mut self, accel: Option<Vector3<T>>, mag: Option<Vector3<T>>, dt: T, flags: &mut UpdateFlags) {
+    fn drift_correction(
+        &mut self,
+        accel: Option<Vector3<T>>,
+        mag: Option<(Vector3<T>, T)>,
+        dt: T,
+        flags: &mut UpdateFlags,
+    ) {
         let boosted = self.init_left > T::ZERO || self.boost_left > T::ZERO;
         // Effective gains of this step (multiplications only where they change something).
         let (kp_rp, kp_y) = if boosted {
@@ -784,11 +836,11 @@ impl<T: Real> Dcm<T> {
             (self.k.kp_rp, self.k.kp_y)
         };
         let integrate = !boosted;
-        let (ki_rp, ki_y) = if self.k.ki_per_second {
-            (self.k.ki_rp * dt, self.k.ki_y * dt)
-        } else {
-            (self.k.ki_rp, self.k.ki_y)
-        };
+        if self.sk.dt != dt {
+            self.sk = StepCoeffs::new(&self.k, self.params.boost, dt);
+        }
+        let sk = self.sk;
+        let (ki_rp, ki_y) = (sk.ki_rp, sk.ki_y);
         let max_err = self.params.integrate_max_error;
         let row2 = self.dcm.row(2);
 
@@ -804,11 +856,7 @@ impl<T: Real> Dcm<T> {
                     let (ln, le) = match self.accel_earth {
                         Some((pn, pe)) => {
                             // The start-up / recovery boost speeds the low-pass up as well.
-                            let k = if boosted {
-                                (dt * self.k.inv_tau_lp * self.params.boost).min(T::ONE)
-                            } else {
-                                (dt * self.k.inv_tau_lp).min(T::ONE)
-                            };
+                            let k = if boosted { sk.lp_boosted } else { sk.lp };
                             (pn + (an - pn) * k, pe + (ae - pe) * k)
                         }
                         None => (an, ae),
@@ -845,11 +893,11 @@ impl<T: Real> Dcm<T> {
                 (self.hold_left > T::ZERO).then(|| r[0][0] * s - r[1][0] * c)
             }
             YawSource::Horizontal => {
-                if let Some(m) = mag {
+                if let Some((m, n2)) = mag {
                     let hx = self.dcm.row(0).dot(m);
                     let hy = self.dcm.row(1).dot(m);
                     let h2 = hx * hx + hy * hy;
-                    if h2 > T::lit(1e-12) * m.norm_squared() && h2.is_finite() {
+                    if h2 > T::lit(1e-12) * n2 && h2.is_finite() {
                         self.held_course = -hy / h2.sqrt();
                         self.hold_left = self.params.heading_hold;
                     } else {
@@ -874,7 +922,7 @@ impl<T: Real> Dcm<T> {
                 self.error_course = ec;
                 if self.params.yaw_source == YawSource::Horizontal {
                     // The held error shrinks as the correction acts on it.
-                    self.held_course = ec * (T::ONE - kp_y * dt).max(T::ZERO);
+                    self.held_course = ec * if boosted { sk.decay_boosted } else { sk.decay };
                 }
             }
             None => self.error_course = T::ZERO,
