@@ -92,7 +92,9 @@ impl<T: Real> BiasEstimator<T> {
         };
         let k = ph_t * s_inv;
         let bias = (self.bias + k * e).clamp_components(clip);
-        let p = self.p - k * (*h * self.p);
+        // `H P = (P Hᵀ)ᵀ` for the symmetric `P` (kept exactly symmetric below): the same
+        // products in the same order, one matrix product fewer.
+        let p = self.p - k * ph_t.transpose();
         // Keep P symmetric and its diagonal positive.
         let mut p = Matrix3::from_rows_array([
             [

@@ -90,6 +90,10 @@ impl<T: Real> LowPass2Coeffs<T> {
 pub struct Coefficients<T> {
     /// Sample period (s) these were derived for.
     pub dt: T,
+    /// Tolerance (s) on the sample period before the coefficients are recomputed: 1 % of `dt`.
+    pub dt_tol: T,
+    /// Squared accelerometer norm limit `acc_max²` ((m/s²)²).
+    pub acc_max_sq: T,
     /// Samples per correction block (≥ 1).
     pub block_len: u32,
     /// Nominal block duration `block_len · dt` (s).
@@ -156,6 +160,8 @@ impl<T: Real> Coefficients<T> {
             .to_f32() as u32;
         Self {
             dt,
+            dt_tol: dt * T::lit(0.01),
+            acc_max_sq: p.acc_max * p.acc_max,
             block_len,
             block_dt,
             acc_lp: LowPass2Coeffs::new(p.tau_acc, block_dt),

@@ -270,10 +270,17 @@ pub(crate) fn atan2_fast<T: Real>(y: T, x: T) -> T {
 
 /// `q_head` turned by `step` (rad) about the NED down axis: exact for large steps, a
 /// first-order step renormalised (error O(step³)) for small ones.
-#[inline]
+#[cfg(test)]
 fn turn_heading<T: Real>(q: &UnitQuaternion<T>, step: T) -> UnitQuaternion<T> {
+    renormalized(heading_turn(step) * q.quaternion()).unwrap_or(*q)
+}
+
+/// The turn by `step` (rad) about the NED down axis, not yet renormalised (the corrections
+/// renormalise it and its product with `q_head` as `turn_heading` does).
+#[inline]
+fn heading_turn<T: Real>(step: T) -> Quaternion<T> {
     let h = step * T::HALF;
-    let d = if h.abs() < T::lit(0.01) {
+    if h.abs() < T::lit(0.01) {
         // cos h ≈ 1 − h²/2, sin h ≈ h − h³/6: error below 1e-11.
         Quaternion::new(
             T::ONE - h * h * T::HALF,
@@ -283,8 +290,7 @@ fn turn_heading<T: Real>(q: &UnitQuaternion<T>, step: T) -> UnitQuaternion<T> {
         )
     } else {
         Quaternion::new(h.cos(), T::ZERO, T::ZERO, h.sin())
-    };
-    renormalized(d * q.quaternion()).unwrap_or(*q)
+    }
 }
 
 /// `q` applied to `v`: to first order (`v + 2 u × v`, error O(|u|²)) when the rotation is below
@@ -446,7 +452,7 @@ impl<T: Real> QuatAhrs<T> {
         }
         let mut flags = UpdateFlags::NONE;
         let rel = (dt - self.coeffs.dt).abs();
-        if rel > self.coeffs.dt * T::lit(0.01) {
+        if rel > self.coeffs.dt_tol {
             self.correct();
             self.coeffs = Coefficients::new(&self.params, dt);
             flags = core::mem::take(&mut self.state.pending);
@@ -511,7 +517,7 @@ impl<T: Real> QuatAhrs<T> {
     pub fn update_acc(&mut self, acc: Vector3<T>) -> UpdateFlags {
         // One squared norm, no square root: NaN fails both comparisons.
         let n2 = acc.norm_squared();
-        if !(n2 > T::EPSILON * T::EPSILON && n2 <= self.params.acc_max * self.params.acc_max) {
+        if !(n2 > T::EPSILON * T::EPSILON && n2 <= self.coeffs.acc_max_sq) {
             return UpdateFlags::ACCEL_REJECTED;
         }
         let q = self.attitude();
@@ -801,9 +807,11 @@ impl<T: Real> QuatAhrs<T> {
                 let err = -atan2_fast(m6.y, m6.x);
                 let step = err * gain;
                 if gain > T::ZERO {
-                    let turn = turn_heading(&UnitQuaternion::identity(), step);
-                    s.q_head = turn_heading(&s.q_head, step);
-                    let t = turn.quaternion();
+                    // One turn for both: `d ⊗ 1 = d` exactly, so renormalising `d` itself is
+                    // what turning the identity gave.
+                    let d = heading_turn(step);
+                    let t = renormalized(d).unwrap_or_default().quaternion();
+                    s.q_head = renormalized(d * s.q_head.quaternion()).unwrap_or(s.q_head);
                     // (w, 0, 0, z) ⊗ q written out: half the products of a general one.
                     let q = Quaternion::new(
                         t.w * s.q.w - t.z * s.q.z,
