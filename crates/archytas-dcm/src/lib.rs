@@ -745,7 +745,17 @@ impl<T: Real> Dcm<T> {
     /// (+ Ω_P)`, `R ← R + R·[ω·dt]ₓ`, i.e. each row `rᵢ ← rᵢ + rᵢ × (ω·dt)`. Returns the
     /// accelerometer vector, centripetal-compensated when a ground speed is set.
     #[cfg_attr(target_arch = "avr", inline(never))]
-    fn matrix_update(&mut self, gyro: Vector3<T>, dt: T, accel: Option<Vector3<T>>) -> Option<Vector3<T>> {
+    ///
+    /// The propagated matrix is returned, not stored (`self.dcm` stays the previous one until
+    /// `Normalize` accepts the new one). Its row 2 is only computed when this step may skip
+    /// `Normalize`: otherwise `Normalize` rebuilds it as `row₀ × row₁` without reading it, and
+    /// row 2 is left as it was.
+    fn matrix_update(
+        &mut self,
+        gyro: Vector3<T>,
+        dt: T,
+        accel: Option<Vector3<T>>,
+    ) -> (Matrix3<T>, Option<Vector3<T>>) {
         let omega = gyro + self.omega_i;
         let accel = match (accel, self.ground_speed) {
             (Some(mut a), Some(v)) => {
@@ -766,29 +776,41 @@ impl<T: Real> Dcm<T> {
         let r0 = self.dcm.row(0);
         let r1 = self.dcm.row(1);
         let r2 = self.dcm.row(2);
-        self.dcm = match self.params.integration {
-            Integration::Seed => Matrix3::from_rows(r0 + r0.cross(v), r1 + r1.cross(v), r2 + r2.cross(v)),
+        let dcm = match self.params.integration {
+            // Row 2 is rebuilt by `Normalize` (never skipped with this integration).
+            Integration::Seed => Matrix3::from_rows(r0 + r0.cross(v), r1 + r1.cross(v), r2),
             Integration::SecondOrder => {
-                self.last_step2 = v.norm_squared();
+                let s2 = v.norm_squared();
+                self.last_step2 = s2;
                 let half_v = v * T::HALF;
                 let step = |r: Vector3<T>| {
                     let c = r.cross(v);
                     r + c + c.cross(half_v)
                 };
-                Matrix3::from_rows(step(r0), step(r1), step(r2))
+                let r2 = if self.may_skip_normalize() { step(r2) } else { r2 };
+                Matrix3::from_rows(step(r0), step(r1), r2)
             }
             Integration::Exact => self.dcm.integrate_exact(w, dt),
         };
-        accel
+        (dcm, accel)
+    }
+
+    /// Whether the step just propagated may skip `Normalize` (second order only): a
+    /// second-order step below 0.01 rad is orthonormal to |ω dt|⁴/4 < 3e-9, so every other such
+    /// step skips it (if the matrix is finite).
+    #[inline]
+    fn may_skip_normalize(&self) -> bool {
+        self.params.integration == Integration::SecondOrder && !self.skipped_normalize && self.last_step2 < T::lit(1e-4)
     }
 
     /// The seed's `Normalize`, followed by a Gram–Schmidt repair when the first-order
     /// correction cannot reach orthonormality to ~1e-5 (a step far larger than the seed's),
-    /// and by a restore of `prev` if the result is not finite.
+    /// and by keeping the previous DCM if the result is not finite. Reads rows 0 and 1 of
+    /// `dcm` only.
     #[cfg_attr(target_arch = "avr", inline(never))]
-    fn normalize(&mut self, prev: &Matrix3<T>) -> UpdateFlags {
-        let r0 = self.dcm.row(0);
-        let r1 = self.dcm.row(1);
+    fn normalize(&mut self, dcm: &Matrix3<T>) -> UpdateFlags {
+        let r0 = dcm.row(0);
+        let r1 = dcm.row(1);
         let dot = r0.dot(r1);
         let err = -dot * T::HALF;
         let t0 = r1 * err + r0;
@@ -796,7 +818,7 @@ impl<T: Real> Dcm<T> {
         let t2 = t0.cross(t1);
         let three = T::lit(3.0);
         let (n0, n1, n2) = (t0.dot(t0), t1.dot(t1), t2.dot(t2));
-        self.dcm = Matrix3::from_rows(
+        let normalized = Matrix3::from_rows(
             t0 * (T::HALF * (three - n0)),
             t1 * (T::HALF * (three - n1)),
             t2 * (T::HALF * (three - n2)),
@@ -806,13 +828,12 @@ impl<T: Real> Dcm<T> {
         let small = |n: T| (n - T::ONE).abs() <= tol;
         if !(small(n0) && small(n1) && small(n2) && dot.abs() <= tol) {
             // Gram–Schmidt twice: one pass on nearly parallel rows leaves ~eps/sin(angle).
-            match self.dcm.orthonormalize().and_then(|r| r.orthonormalize()) {
+            match normalized.orthonormalize().and_then(|r| r.orthonormalize()) {
                 Some(r) => self.dcm = r,
-                None => {
-                    self.dcm = *prev;
-                    return UpdateFlags::STATE_RECOVERED;
-                }
+                None => return UpdateFlags::STATE_RECOVERED,
             }
+        } else {
+            self.dcm = normalized;
         }
         UpdateFlags::NONE
     }
@@ -977,17 +998,13 @@ impl<T: Real> Dcm<T> {
         }
         let accel = match gyro {
             Some(g) => {
-                let prev = self.dcm;
-                let a = self.matrix_update(g, dt, accel);
-                // A second-order step below 0.01 rad is orthonormal to |ω dt|⁴/4 < 3e-9: every
-                // other such step skips `Normalize`.
-                let skip = self.params.integration == Integration::SecondOrder
-                    && !self.skipped_normalize
-                    && self.last_step2 < T::lit(1e-4)
-                    && self.dcm.is_finite();
+                let (dcm, a) = self.matrix_update(g, dt, accel);
+                let skip = self.may_skip_normalize() && dcm.is_finite();
                 self.skipped_normalize = skip;
-                if !skip {
-                    flags.insert(self.normalize(&prev));
+                if skip {
+                    self.dcm = dcm;
+                } else {
+                    flags.insert(self.normalize(&dcm));
                 }
                 a
             }
