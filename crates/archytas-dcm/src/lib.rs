@@ -411,6 +411,9 @@ struct MagReference<T> {
     /// Band on `sin(dip)`.
     sin_lo: T,
     sin_hi: T,
+    /// Their squares (the accept test's `c²`, computed once).
+    sin_lo2: T,
+    sin_hi2: T,
     /// Time since the last accepted sample, s.
     rejected_for: T,
     /// Band on the squared norm.
@@ -662,6 +665,8 @@ impl<T: Real> Dcm<T> {
                 } else {
                     s * tc + c * ts
                 };
+                r.sin_lo2 = r.sin_lo * r.sin_lo;
+                r.sin_hi2 = r.sin_hi * r.sin_hi;
                 let lo = (r.norm * (T::ONE - rej.norm_tolerance)).max(T::ZERO);
                 let hi = r.norm * (T::ONE + rej.norm_tolerance);
                 r.norm2_lo = lo * lo;
@@ -673,21 +678,21 @@ impl<T: Real> Dcm<T> {
         // |m| within the band and sin_lo·|m| ≤ m·row₂ ≤ sin_hi·|m|, without the square root.
         let norm_ok = n2 >= r.norm2_lo && n2 <= r.norm2_hi;
         let d2 = down * down;
-        let above = |c: T| {
+        let above = |c: T, c2: T| {
             if c >= T::ZERO {
-                down >= T::ZERO && d2 >= c * c * n2
+                down >= T::ZERO && d2 >= c2 * n2
             } else {
-                down >= T::ZERO || d2 <= c * c * n2
+                down >= T::ZERO || d2 <= c2 * n2
             }
         };
-        let below = |c: T| {
+        let below = |c: T, c2: T| {
             if c >= T::ZERO {
-                down <= T::ZERO || d2 <= c * c * n2
+                down <= T::ZERO || d2 <= c2 * n2
             } else {
-                down <= T::ZERO && d2 >= c * c * n2
+                down <= T::ZERO && d2 >= c2 * n2
             }
         };
-        let dip_ok = above(r.sin_lo) && below(r.sin_hi);
+        let dip_ok = above(r.sin_lo, r.sin_lo2) && below(r.sin_hi, r.sin_hi2);
         if norm_ok && dip_ok {
             r.rejected_for = T::ZERO;
             true
