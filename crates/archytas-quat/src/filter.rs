@@ -550,8 +550,8 @@ impl<T: Real> QuatAhrs<T> {
         if self.state.blk_n == 0 {
             return;
         }
-        let p = self.params;
-        let k = self.coeffs;
+        let p = &self.params;
+        let k = &self.coeffs;
         let seed = self.params.propagation == Propagation::Seed;
         let s = &mut self.state;
         let block_time = s.blk_time;
@@ -842,13 +842,14 @@ impl<T: Real> QuatAhrs<T> {
         }
 
         // Never let a non-finite value survive.
-        let ok = s.q.is_finite()
-            && s.q_head.quaternion().is_finite()
-            && s.acc_lp.y.is_finite()
-            && s.acc_lp.v.is_finite()
-            && s.bias.bias.is_finite()
-            && s.mag.norm.is_finite()
-            && s.mag.dip.is_finite();
+        // `x · 0` is ±0 for every finite `x` and NaN otherwise: one branch-free sum tests them all.
+        let (q, h, y, v, b) = (s.q, s.q_head.quaternion(), s.acc_lp.y, s.acc_lp.v, s.bias.bias);
+        let ok = [
+            q.w, q.x, q.y, q.z, h.w, h.x, h.y, h.z, y.x, y.y, y.z, v.x, v.y, v.z, b.x, b.y, b.z, s.mag.norm, s.mag.dip,
+        ]
+        .iter()
+        .fold(T::ZERO, |acc, &x| acc + x * T::ZERO)
+            == T::ZERO;
         if !ok {
             let keep = s.q;
             *s = State::new(k.bias_p0);
