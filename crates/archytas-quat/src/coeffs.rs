@@ -98,6 +98,8 @@ pub struct Coefficients<T> {
     pub block_len: u32,
     /// Nominal block duration `block_len · dt` (s).
     pub block_dt: T,
+    /// `1 / block_len`: the mean over a full block without a division.
+    pub inv_block_len: T,
     /// Accelerometer low-pass (NED, rotated with the corrections), per block.
     pub acc_lp: LowPass2Coeffs<T>,
     /// Gain per block of the first-order low-pass giving the rest-detection references.
@@ -164,6 +166,7 @@ impl<T: Real> Coefficients<T> {
             acc_max_sq: p.acc_max * p.acc_max,
             block_len,
             block_dt,
+            inv_block_len: T::ONE / crate::filter::count::<T>(block_len),
             acc_lp: LowPass2Coeffs::new(p.tau_acc, block_dt),
             rest_ref_gain: first_order_gain(block_dt, p.rest_filter_tau),
             bias_blocks,

@@ -335,6 +335,16 @@ pub(crate) fn count<T: Real>(n: u32) -> T {
     T::from_f32(n as f32)
 }
 
+/// `1 / n`, from the coefficients for a full block (the usual case, no division).
+#[inline(always)]
+fn recip_count<T: Real>(n: u32, k: &Coefficients<T>) -> T {
+    if n == k.block_len {
+        k.inv_block_len
+    } else {
+        T::ONE / count::<T>(n)
+    }
+}
+
 /// The rotation matrix of a unit quaternion as three row vectors.
 #[inline]
 fn rows<T: Real>(q: &UnitQuaternion<T>) -> [Vector3<T>; 3] {
@@ -562,11 +572,11 @@ impl<T: Real> QuatAhrs<T> {
         let bias_max = p.bias_max;
         let mut gyro_mean = Vector3::zeros();
         if s.gyro_n > 0 {
-            gyro_mean = s.gyro_sum * (T::ONE / count::<T>(s.gyro_n));
+            gyro_mean = s.gyro_sum * recip_count(s.gyro_n, k);
         }
         let have_acc = s.acc_n > 0;
         if s.gyro_n > 0 && have_acc {
-            let acc_mean = s.acc_sum_body * (T::ONE / count::<T>(s.acc_n));
+            let acc_mean = s.acc_sum_body * recip_count(s.acc_n, k);
             let still = s.gyro_dev_max < k.rest_th_sq.0
                 && s.acc_dev_max < k.rest_th_sq.1
                 && s.rest_gyro_ref.amax() <= bias_max
@@ -594,7 +604,7 @@ impl<T: Real> QuatAhrs<T> {
         let mut corr_rate = None;
         let mut acc_dq = None;
         if have_acc {
-            let a_s = s.acc_sum_s * (T::ONE / count::<T>(s.acc_n));
+            let a_s = s.acc_sum_s * recip_count(s.acc_n, k);
             if startup {
                 let n = count::<T>(s.blocks + 1);
                 s.acc_lp.y += (a_s - s.acc_lp.y) / n;
