@@ -813,7 +813,7 @@ impl<T: Real> Dcm<T> {
     /// and by keeping the previous DCM if the result is not finite. Reads rows 0 and 1 of
     /// `dcm` only.
     #[cfg_attr(target_arch = "avr", inline(never))]
-    fn normalize(&mut self, dcm: &Matrix3<T>) -> UpdateFlags {
+    fn normalize(&self, dcm: &Matrix3<T>) -> (Matrix3<T>, UpdateFlags) {
         let r0 = dcm.row(0);
         let r1 = dcm.row(1);
         let dot = r0.dot(r1);
@@ -834,13 +834,12 @@ impl<T: Real> Dcm<T> {
         if !(small(n0) && small(n1) && small(n2) && dot.abs() <= tol) {
             // Gram–Schmidt twice: one pass on nearly parallel rows leaves ~eps/sin(angle).
             match normalized.orthonormalize().and_then(|r| r.orthonormalize()) {
-                Some(r) => self.dcm = r,
-                None => return UpdateFlags::STATE_RECOVERED,
+                Some(r) => (r, UpdateFlags::NONE),
+                None => (self.dcm, UpdateFlags::STATE_RECOVERED),
             }
         } else {
-            self.dcm = normalized;
+            (normalized, UpdateFlags::NONE)
         }
-        UpdateFlags::NONE
     }
 
     /// The seed's `Drift_correction`: roll/pitch error `a × row₂` weighted by
@@ -849,6 +848,7 @@ impl<T: Real> Dcm<T> {
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn drift_correction(
         &mut self,
+        dcm: Matrix3<T>,
         accel: Option<Vector3<T>>,
         mag: Option<(Vector3<T>, T)>,
         dt: T,
@@ -868,7 +868,7 @@ impl<T: Real> Dcm<T> {
         let sk = self.sk;
         let (ki_rp, ki_y) = (sk.ki_rp, sk.ki_y);
         let max_err = self.params.integrate_max_error;
-        let row2 = self.dcm.row(2);
+        let row2 = dcm.row(2);
 
         // Roll and pitch.
         let mut omega_p = Vector3::zeros();
@@ -877,7 +877,7 @@ impl<T: Real> Dcm<T> {
                 let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
                 let w = (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
                 let e = if self.k.inv_tau_lp > T::ZERO {
-                    let (r0, r1) = (self.dcm.row(0), self.dcm.row(1));
+                    let (r0, r1) = (dcm.row(0), dcm.row(1));
                     let (an, ae) = (r0.dot(a), r1.dot(a));
                     let (ln, le) = match self.accel_earth {
                         Some((pn, pe)) => {
@@ -912,7 +912,7 @@ impl<T: Real> Dcm<T> {
         }
 
         // Yaw.
-        let r = &self.dcm.m;
+        let r = &dcm.m;
         let course = match self.params.yaw_source {
             YawSource::Heading => {
                 let (c, s) = self.heading_cs;
@@ -920,8 +920,8 @@ impl<T: Real> Dcm<T> {
             }
             YawSource::Horizontal => {
                 if let Some((m, n2)) = mag {
-                    let hx = self.dcm.row(0).dot(m);
-                    let hy = self.dcm.row(1).dot(m);
+                    let hx = dcm.row(0).dot(m);
+                    let hy = dcm.row(1).dot(m);
                     let h2 = hx * hx + hy * hy;
                     if h2 > T::lit(1e-12) * n2 && h2.is_finite() {
                         self.held_course = -hy / h2.sqrt();
@@ -1009,13 +1009,16 @@ impl<T: Real> Dcm<T> {
                 if skip {
                     self.dcm = dcm;
                 } else {
-                    flags.insert(self.normalize(&dcm));
+                    let (n, f) = self.normalize(&dcm);
+                    flags.insert(f);
+                    self.dcm = n;
                 }
                 a
             }
             None => accel,
         };
-        self.drift_correction(accel, mag, dt, &mut flags);
+        // `self.dcm`, passed by value (kept in registers rather than re-read).
+        self.drift_correction(self.dcm, accel, mag, dt, &mut flags);
         self.init_left = (self.init_left - dt).max(T::ZERO);
         self.boost_left = (self.boost_left - dt).max(T::ZERO);
         self.flags = flags;
