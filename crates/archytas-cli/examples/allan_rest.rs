@@ -3,7 +3,7 @@
 //! Table 1 quantities it supports (seed §4).
 //!
 //! ```text
-//! cargo run --release -p archytas-cli --example allan_rest -- /work/shared/broad
+//! cargo run --release -p archytas-cli --example allan_rest -- ../shared/broad
 //! ```
 //!
 //! BROAD's rest phases last 26–48 s, so the curve reaches τ ≈ 10 s: the angle random walk is
@@ -17,7 +17,7 @@ use std::path::PathBuf;
 fn main() {
     let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
     let inputs = if args.is_empty() {
-        vec![PathBuf::from("/work/shared/broad")]
+        vec![archytas_cli::broad_dir()]
     } else {
         args
     };

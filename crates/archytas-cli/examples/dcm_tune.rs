@@ -1,7 +1,7 @@
 //! Parameter sweep for `archytas-dcm` on BROAD-format logs (how `DcmParams::tuned` was chosen).
 //!
 //! ```text
-//! cargo run --release -p archytas-cli --example dcm_tune -- /work/shared/broad tau_rp=1,2,4 tau_yaw=5,10
+//! cargo run --release -p archytas-cli --example dcm_tune -- ../shared/broad tau_rp=1,2,4 tau_yaw=5,10
 //! ```
 //!
 //! Every `key=v1,v2,…` argument adds an axis to the grid (over `DcmParams::tuned()`); keys:
@@ -11,7 +11,7 @@
 //! runs in parallel on two threads. Prints one line per parameter set: the mean over the logs
 //! of the official total / heading / inclination RMSE (degrees).
 
-use archytas_cli::log::{expand_inputs, read_log, Log};
+use archytas_cli::log::{read_logs, Log};
 use archytas_cli::metrics::evaluate;
 use archytas_dcm::{Dcm, DcmParams, Gains, Integration, MagRejection, YawSource};
 use archytas_math::{Estimator, Frame, Vector3};
@@ -114,8 +114,7 @@ fn main() {
             None => inputs.push(PathBuf::from(a)),
         }
     }
-    let paths = expand_inputs(&inputs).expect("inputs");
-    let logs: Vec<Log> = paths.par_iter().map(|p| read_log(p).expect("log")).collect();
+    let logs: Vec<Log> = read_logs(&inputs).expect("logs");
     let mut grid: Vec<Vec<(String, f64)>> = vec![vec![]];
     for (k, vs) in &axes {
         grid = grid

@@ -1,7 +1,7 @@
 //! Does a magnetometer calibration fitted on a trial's own data change the 9D heading error?
 //!
 //! ```text
-//! cargo run --release -p archytas-cli --example mag_calib_effect -- /work/shared/broad
+//! cargo run --release -p archytas-cli --example mag_calib_effect -- ../shared/broad
 //! ```
 //!
 //! For every log, the magnetometer column is replaced by `M·(u − b)` for these variants:
@@ -23,7 +23,7 @@
 use archytas_calib::{FitOptions, MagAccumulator, MagFit};
 use archytas_cli::calibrate::{fit_mag, fit_mag_robust, EARTH_FIELD_UT};
 use archytas_cli::filters::{FilterSpec, FILTERS};
-use archytas_cli::log::{expand_inputs, read_log, Log};
+use archytas_cli::log::{read_logs, Log};
 use archytas_cli::metrics::evaluate;
 use archytas_cli::run::run_filter;
 use archytas_math::{Frame, Quaternion, UnitQuaternion, Vector3};
@@ -78,11 +78,10 @@ fn field_in_truth_frame(log: &Log) -> (f64, f64) {
 fn main() {
     let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
     let inputs = if args.is_empty() {
-        vec![PathBuf::from("/work/shared/broad")]
+        vec![archytas_cli::broad_dir()]
     } else {
         args
     };
-    let files = expand_inputs(&inputs).unwrap_or_else(|e| panic!("{e}"));
     let specs: Vec<&FilterSpec> = FILTERS.iter().filter(|f| f.name != "gyro").collect();
     let range = FitOptions {
         field_range: Some(EARTH_FIELD_UT),
@@ -92,10 +91,7 @@ fn main() {
         min_ratio_ellipsoid: f64::INFINITY,
         ..range
     };
-    let logs: Vec<Log> = files
-        .par_iter()
-        .map(|p| read_log(p).unwrap_or_else(|e| panic!("{e}")))
-        .collect();
+    let logs: Vec<Log> = read_logs(&inputs).unwrap_or_else(|e| panic!("{e}"));
     let mut pool = MagAccumulator::new();
     for log in logs
         .iter()

@@ -7,7 +7,7 @@
 //! cargo run --release -p archytas-cli --example tune_quat -- DIR descent key1,key2 [key=value ...]
 //! ```
 
-use archytas_cli::log::{expand_inputs, read_log, Log};
+use archytas_cli::log::{read_logs, Log};
 use archytas_cli::metrics::evaluate;
 use archytas_math::{Estimator, Frame, Vector3};
 use archytas_quat::{Params, Propagation, QuatAhrs};
@@ -150,8 +150,7 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let dir = PathBuf::from(&args[0]);
     let mode = args[1].as_str();
-    let paths = expand_inputs(&[dir]).expect("inputs");
-    let logs: Vec<Log> = paths.par_iter().map(|p| read_log(p).expect("log")).collect();
+    let logs: Vec<Log> = read_logs(&[dir]).expect("logs");
     let mut p = Params::<f64>::default();
     let rest_args = if mode == "descent" { &args[3..] } else { &args[2..] };
     for kv in rest_args {

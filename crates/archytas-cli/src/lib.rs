@@ -17,6 +17,12 @@ pub fn fixtures_dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures"))
 }
 
+/// The BROAD conversion beside this workspace (`../shared/broad`), the default input of the
+/// tuning and measurement examples.
+pub fn broad_dir() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/broad"))
+}
+
 /// Writes `out` through a temporary file beside it and a rename: `out` ends up holding either
 /// everything `fill` wrote or what it held before, never a partial file. The error names `out`.
 pub fn write_atomic(out: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), String> {

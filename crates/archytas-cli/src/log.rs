@@ -351,6 +351,13 @@ fn read_json(path: &Path) -> Result<serde_json::Value, LogError> {
         .map_err(|e| err(path, Some(e.line() as u64), Some(e.column()), format!("bad JSON: {e}")))
 }
 
+/// Every log named by `inputs` (see [`expand_inputs`]), read in parallel, in input order; the
+/// first error stops the whole read.
+pub fn read_logs(inputs: &[PathBuf]) -> Result<Vec<Log>, LogError> {
+    use rayon::prelude::*;
+    expand_inputs(inputs)?.par_iter().map(|p| read_log(p)).collect()
+}
+
 /// The log files named by `args`: files as given, directories expanded to their `.csv` and
 /// `.csv.gz` files in name order.
 pub fn expand_inputs(args: &[PathBuf]) -> Result<Vec<PathBuf>, LogError> {

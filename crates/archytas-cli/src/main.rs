@@ -140,12 +140,10 @@ fn eval(logs: Vec<PathBuf>, names: &[String], no_mag: bool, frame: Option<Frame>
     } else {
         names.iter().map(|n| lookup(n)).collect::<Result<_, _>>()?
     };
-    let files = log::expand_inputs(&inputs)?;
     // Read and check everything before printing anything.
-    let logs: Vec<(Log, Frame)> = files
-        .par_iter()
-        .map(|p| {
-            let l = log::read_log(p)?;
+    let logs: Vec<(Log, Frame)> = log::read_logs(&inputs)?
+        .into_iter()
+        .map(|l| {
             let f = l.frame_or(frame)?;
             Ok((l, f))
         })
