@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every fuzz target over its committed corpus for SECONDS each (default 20; CI's bound),
-# starting from fuzz/corpus/TARGET and adding what it finds there. A crash fails the run and
+# starting from fuzz/corpus/TARGET (left unchanged unless FUZZ_GROW=1). A crash fails the run and
 # leaves the reproducer under fuzz/artifacts/TARGET/.
 # Longer on demand: `bash fuzz/run.sh 3600`, or one target: `bash fuzz/run.sh 600 log_parser`.
 set -euo pipefail
@@ -16,8 +16,12 @@ fi
 cargo fuzz build -O
 for t in "${targets[@]}"; do
   mkdir -p "corpus/$t"
+  # New inputs go to a scratch directory (the first one given), so a run leaves the committed
+  # corpus as it is; FUZZ_GROW=1 adds them to fuzz/corpus/TARGET instead.
+  if [ "${FUZZ_GROW:-0}" = 1 ]; then dirs=("corpus/$t"); else
+    scratch="target/scratch-corpus/$t"; rm -rf "$scratch"; mkdir -p "$scratch"; dirs=("$scratch" "corpus/$t"); fi
   echo "fuzz: $t for ${secs}s"
-  cargo fuzz run -O "$t" "corpus/$t" -- -max_total_time="$secs" -max_len=4096 -print_final_stats=1 2>&1 \
+  cargo fuzz run -O "$t" "${dirs[@]}" -- -max_total_time="$secs" -max_len=4096 -print_final_stats=1 2>&1 \
     | grep -E '^(stat::number_of_executed_units|stat::new_units_added|SUMMARY|==[0-9]+==|thread .* panicked)' || true
   if [ -n "$(ls -A "artifacts/$t" 2>/dev/null)" ]; then
     echo "fuzz: $t found a crash: fuzz/artifacts/$t" >&2
