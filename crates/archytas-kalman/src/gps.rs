@@ -91,6 +91,29 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
         let east = dlon * deg * (prime_vertical + self.alt_m) * c;
         Some(Vector3::new(north, east, self.alt_m - alt_m))
     }
+
+    /// The inverse of [`GeodeticOrigin::to_ned`]: latitude, longitude (degrees, wrapped to ±180°) and altitude (m)
+    /// of a point given in the local flat-earth NED frame, m. `None` for a non-finite point or one whose latitude
+    /// would reach ±90°. `to_ned(from_ned(p)) = p` to rounding.
+    pub fn from_ned(&self, ned: Vector3<T>) -> Option<(T, T, T)> {
+        if !(ned.x.is_finite() && ned.y.is_finite() && ned.z.is_finite()) {
+            return None;
+        }
+        let lat_deg = self.lat_deg + ned.x / self.north_per_deg;
+        if !lat_deg.is_finite() || lat_deg.abs() >= lit(90.0) {
+            return None;
+        }
+        let deg = T::pi() / lit(180.0);
+        let (s, c) = (lat_deg * deg).sin_cos();
+        let prime_vertical = lit::<T>(WGS84_A) / (T::one() - lit::<T>(WGS84_E2) * s * s).sqrt();
+        let mut lon_deg = self.lon_deg + ned.y / (deg * (prime_vertical + self.alt_m) * c);
+        let (full, half): (T, T) = (lit(360.0), lit(180.0));
+        if !lon_deg.is_finite() {
+            return None;
+        }
+        lon_deg -= full * ((lon_deg + half) / full).floor();
+        Some((lat_deg, lon_deg, self.alt_m - ned.z))
+    }
 }
 
 /// One GPS fix: receiver time (s, any epoch, increasing), latitude and longitude (degrees), altitude (m).
