@@ -29,6 +29,9 @@
 //! - [`guidance`]: the L1 law (`a = 2 V² sin η / L1`, `L1 = ζ T V / π`) and its [`Params`].
 //! - [`Navigator`]: the active leg, switching on the acceptance radius or on passing the
 //!   perpendicular, arrival; one [`Guidance`] per fix.
+//! - [`NavFilter`]: a loosely coupled position/velocity Kalman filter (the constant-acceleration
+//!   model of `archytas-kalman`) driven by the AHRS's earth-frame acceleration between GPS fixes,
+//!   so the navigator dead-reckons through an outage.
 //!
 //! Conventions as in the rest of Archytas: angles in rad (courses and bearings clockwise from
 //! true north; bank positive right wing down), distances in m, velocities NED in m/s; latitude
@@ -40,10 +43,12 @@
 
 pub mod geo;
 pub mod guidance;
+pub mod ins;
 mod navigator;
 
 pub use geo::{Waypoint, EARTH_RADIUS};
 pub use guidance::Params;
+pub use ins::{InsParams, NavFilter};
 pub use navigator::{Guidance, Navigator};
 
 /// Why a route, a setting or a fix was refused.
