@@ -309,6 +309,9 @@ pub fn report(log: &Log, c: &Calibration) -> String {
 /// The subcommand: read, fit, report on stdout, write the profile. Errors (bad log with
 /// file:line, unwritable output) come back as the message for exit code 2.
 pub fn command(args: &CalibrateArgs) -> Result<(), String> {
+    if let Some(out) = &args.out {
+        crate::output::refuse_aliasing(out, &args.logs)?;
+    }
     let mut logs = args.logs.iter().map(|p| log::read_log(p).map_err(|e| e.to_string()));
     let mut log = logs.next().ok_or("no log given")??;
     for other in logs {
@@ -324,9 +327,18 @@ pub fn command(args: &CalibrateArgs) -> Result<(), String> {
         return Err(format!("{}: calibration is not finite", log.path.display()));
     }
     print!("{}", report(&log, &c));
+    if c.gyro.is_err() && c.mag.is_err() && c.accel.is_err() {
+        return Err(format!(
+            "{}: nothing could be fitted (see the report above){}",
+            log.path.display(),
+            if args.out.is_some() { ": no profile written" } else { "" }
+        ));
+    }
     if let Some(out) = &args.out {
         let json = serde_json::to_string_pretty(&c.profile).map_err(|e| e.to_string())? + "\n";
-        crate::write_atomic(out, |w| w.write_all(json.as_bytes()))?;
+        crate::write_atomic(out, |w| {
+            w.write_all(json.as_bytes()).map_err(crate::output::write_error(out))
+        })?;
         println!("profile written to {}", out.display());
     }
     Ok(())

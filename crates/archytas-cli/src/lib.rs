@@ -4,13 +4,18 @@
 //! Tuning programs and tests use these directly; the binary adds the command line.
 
 pub mod calibrate;
+pub mod eval;
 pub mod filters;
+pub mod lines;
 pub mod log;
 pub mod metrics;
+pub mod output;
+pub mod replay;
 pub mod run;
+pub mod sidecar;
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+pub use output::write_atomic;
+use std::path::PathBuf;
 
 /// The directory of the bundled fixtures (`fixtures/` at the workspace root).
 pub fn fixtures_dir() -> PathBuf {
@@ -23,26 +28,7 @@ pub fn broad_dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/broad"))
 }
 
-/// Writes `out` through a temporary file beside it and a rename: `out` ends up holding either
-/// everything `fill` wrote or what it held before, never a partial file. The error names `out`.
-pub fn write_atomic(out: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), String> {
-    let dir = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        out.file_name().map(|s| s.to_string_lossy()).unwrap_or_default(),
-        std::process::id()
-    ));
-    let write = || -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        fill(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, out)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("{}: cannot write: {e}", out.display())
-    })
+/// A `--frame` argument: `ned`, `enu` or `nwu`.
+pub fn parse_frame_arg(s: &str) -> Result<archytas_math::Frame, String> {
+    archytas_math::Frame::parse(s).ok_or_else(|| format!("unknown frame `{s}` (expected ned, enu or nwu)"))
 }

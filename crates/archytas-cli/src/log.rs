@@ -10,8 +10,24 @@
 //! `# key: value` comment lines before the header (`# frame: enu`, `# sample_period_s: 0.0035`,
 //! `# source: …`, `# license: …`), a JSON sidecar `NAME.json` beside `NAME.csv[.gz]` with keys
 //! `reference_frame`, `sample_period_s`, `source`, `license`, or a BROAD `trials.json` in the
-//! same directory that lists the file.
+//! same directory that lists the file (see [`crate::sidecar`]).
+//!
+//! # What is refused
+//! Reading streams ([`LogReader`]): a line holds at most [`MAX_LINE_BYTES`] (64 KiB), the
+//! comment block at most [`MAX_COMMENT_LINES`] lines, and [`read_log`] at most [`MAX_ROWS`] rows
+//! (allocated with `try_reserve`: running out of memory is an error, not an abort). Every error
+//! names the file, the 1-based line and, for a field, the 1-based column and its name, and
+//! echoes at most [`crate::lines::MAX_SHOWN_CHARS`] characters of the input. Refused: a wrong
+//! or duplicated header name, a row with too few or too many fields, a field that is not a
+//! number, a sensor value that is not finite or beyond [`VALUE_BOUNDS`], `t` not finite, beyond
+//! ±[`T_MAX`] s or not increasing by at least [`MIN_STEP_S`] from the row before, a truth
+//! quaternion that is neither all `nan` nor finite with norm in [0.5, 2], `moving` not 0 or 1, a
+//! sample period outside [`crate::sidecar::SAMPLE_PERIOD_RANGE`], no data row, and a single row
+//! without a sample period (no time step).
 
+pub use crate::lines::MAX_LINE_BYTES;
+use crate::lines::{shown, BoundedLines, LineError};
+use crate::sidecar::{apply_meta, sidecar_meta};
 use archytas_math::Frame;
 use std::fmt;
 use std::fs::File;
@@ -83,14 +99,7 @@ impl Log {
 
     /// The reference frame, from `over` if given, else the metadata; an error if neither.
     pub fn frame_or(&self, over: Option<Frame>) -> Result<Frame, LogError> {
-        over.or(self.meta.frame).ok_or_else(|| LogError {
-            path: self.path.clone(),
-            line: None,
-            column: None,
-            message: "no reference frame: give it in a `# frame:` header line, a NAME.json sidecar \
-                      (`reference_frame`), a trials.json beside the file, or with --frame"
-                .into(),
-        })
+        over.or(self.meta.frame).ok_or_else(|| no_frame(&self.path))
     }
 }
 
@@ -122,7 +131,7 @@ impl fmt::Display for LogError {
 
 impl std::error::Error for LogError {}
 
-fn err(path: &Path, line: Option<u64>, column: Option<usize>, message: impl Into<String>) -> LogError {
+pub(crate) fn err(path: &Path, line: Option<u64>, column: Option<usize>, message: impl Into<String>) -> LogError {
     LogError {
         path: path.to_path_buf(),
         line,
@@ -130,6 +139,23 @@ fn err(path: &Path, line: Option<u64>, column: Option<usize>, message: impl Into
         message: message.into(),
     }
 }
+
+/// The most `#` comment lines before the header.
+pub const MAX_COMMENT_LINES: u64 = 256;
+
+/// The most rows [`read_log`] holds in memory (20 M rows, ≈ 2.6 GB; 19 h at BROAD's 286 Hz).
+pub const MAX_ROWS: usize = 20_000_000;
+
+/// The largest |value| accepted for the angular rate (rad/s), specific force (m/s²) and
+/// magnetic field (µT) columns: far beyond any MEMS range (±35 rad/s, ±160 g, ±5 mT), small
+/// enough that sums of squares stay finite.
+pub const VALUE_BOUNDS: [(&str, f64); 3] = [("rad/s", 1e3), ("m/s²", 1e4), ("µT", 1e5)];
+
+/// The largest |t| accepted, s (≈ 32 years).
+pub const T_MAX: f64 = 1e9;
+
+/// The smallest accepted increase of `t` from one row to the next, s (1 MHz).
+pub const MIN_STEP_S: f64 = 1e-6;
 
 /// The short name of a log file: its file name without `.gz` and `.csv`.
 pub fn log_name(path: &Path) -> String {
@@ -150,9 +176,10 @@ pub fn is_log_file(path: &Path) -> bool {
     n.ends_with(".csv") || n.ends_with(".csv.gz")
 }
 
-fn open(path: &Path) -> Result<Box<dyn BufRead>, LogError> {
+/// The bytes of the log at `path`: gunzipped if its name ends in `.gz`.
+fn open(path: &Path) -> Result<Box<dyn BufRead + Send>, LogError> {
     let file = File::open(path).map_err(|e| err(path, None, None, format!("cannot open: {e}")))?;
-    let reader: Box<dyn Read> = if path.extension().is_some_and(|e| e == "gz") {
+    let reader: Box<dyn Read + Send> = if path.extension().is_some_and(|e| e == "gz") {
         Box::new(flate2::read::MultiGzDecoder::new(file))
     } else {
         Box::new(file)
@@ -160,195 +187,310 @@ fn open(path: &Path) -> Result<Box<dyn BufRead>, LogError> {
     Ok(Box::new(BufReader::with_capacity(1 << 16, reader)))
 }
 
-/// Reads a whole log and its metadata.
-pub fn read_log(path: &Path) -> Result<Log, LogError> {
-    let mut input = open(path)?;
-    // Leading `# key: value` comment lines.
-    let mut meta = Meta::default();
-    let mut line_no: u64 = 0;
-    let mut first = String::new();
-    loop {
-        first.clear();
-        let n = input
-            .read_line(&mut first)
-            .map_err(|e| err(path, Some(line_no + 1), None, format!("read error: {e}")))?;
-        if n == 0 {
-            return Err(err(path, Some(line_no + 1), None, "empty file: no header line"));
-        }
-        line_no += 1;
-        let Some(c) = first.trim_end().strip_prefix('#') else {
-            break;
-        };
-        if let Some((k, v)) = c.split_once(':') {
-            apply_meta(&mut meta, k.trim(), v.trim()).map_err(|m| err(path, Some(line_no), None, m))?;
-        }
-    }
-    let header: Vec<&str> = first.trim_end_matches(['\r', '\n']).split(',').map(str::trim).collect();
-    if header != COLUMNS {
-        return Err(err(
-            path,
-            Some(line_no),
-            None,
-            format!(
-                "wrong header: expected `{}`, found `{}`",
-                COLUMNS.join(","),
-                header.join(",")
-            ),
-        ));
-    }
-    let header_line = line_no;
+/// A log read one row at a time (bounded memory whatever its length): the comment lines and
+/// the header are read by [`LogReader::new`], each row is checked as it comes.
+pub struct LogReader<R> {
+    lines: BoundedLines<R>,
+    path: PathBuf,
+    meta: Meta,
+    buf: Vec<u8>,
+    prev_t: Option<f64>,
+    rows: u64,
+    header_line: u64,
+}
 
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .from_reader(input);
-    let mut rows = Vec::new();
-    let mut rec = csv::StringRecord::new();
-    loop {
-        let more = rdr.read_record(&mut rec).map_err(|e| {
-            let line = e.position().map(|p| p.line() + header_line);
-            err(path, line, None, format!("malformed CSV: {e}"))
-        })?;
-        if !more {
-            break;
+impl LogReader<Box<dyn BufRead + Send>> {
+    /// Opens the log at `path` (gunzipped if `.gz`) with its metadata: header comments first,
+    /// then the sidecar `NAME.json` or `trials.json` beside it.
+    pub fn open(path: &Path) -> Result<Self, LogError> {
+        let mut r = LogReader::new(open(path)?, path)?;
+        let side = sidecar_meta(path)?;
+        let m = &mut r.meta;
+        m.frame = m.frame.or(side.frame);
+        m.sample_period = m.sample_period.or(side.sample_period);
+        m.source = m.source.take().or(side.source);
+        m.license = m.license.take().or(side.license);
+        Ok(r)
+    }
+}
+
+impl<R: BufRead> LogReader<R> {
+    /// Reads the comment lines and the header of `input`; `path` names it in errors. The
+    /// metadata is that of the comment lines only (no sidecar).
+    pub fn new(input: R, path: &Path) -> Result<Self, LogError> {
+        let mut r = LogReader {
+            lines: BoundedLines::new(input),
+            path: path.to_path_buf(),
+            meta: Meta::default(),
+            buf: Vec::new(),
+            prev_t: None,
+            rows: 0,
+            header_line: 0,
+        };
+        loop {
+            if !r.next_line()? {
+                return Err(r.at(None, "empty file: no header line"));
+            }
+            let line = r.lines.line();
+            if line == 1 && r.buf.starts_with(b"\xef\xbb\xbf") {
+                r.buf.drain(..3);
+            }
+            if r.buf.first() != Some(&b'#') {
+                break;
+            }
+            if line > MAX_COMMENT_LINES {
+                return Err(r.at(
+                    None,
+                    format!("more than {MAX_COMMENT_LINES} comment lines before the header"),
+                ));
+            }
+            let text = std::str::from_utf8(&r.buf[1..])
+                .map_err(|_| err(path, Some(line), None, "comment line is not valid UTF-8"))?;
+            if let Some((k, v)) = text.split_once(':') {
+                apply_meta(&mut r.meta, k.trim(), v.trim()).map_err(|m| err(path, Some(line), None, m))?;
+            }
         }
-        let line = rec.position().map(|p| p.line() + header_line);
-        if rec.len() != COLUMNS.len() {
-            return Err(err(
-                path,
-                line,
+        r.header_line = r.lines.line();
+        let fields: Vec<&[u8]> = r.buf.split(|&b| b == b',').collect();
+        for (j, want) in COLUMNS.iter().enumerate() {
+            let got = fields.get(j).map(|f| f.trim_ascii());
+            if got != Some(want.as_bytes()) {
+                let found = got.map_or("nothing".to_string(), |g| format!("`{}`", shown(g)));
+                return Err(r.at(
+                    Some(j + 1),
+                    format!(
+                        "wrong header: column {} should be `{want}`, found {found} (the header is `{}`)",
+                        j + 1,
+                        COLUMNS.join(",")
+                    ),
+                ));
+            }
+        }
+        if fields.len() > COLUMNS.len() {
+            return Err(r.at(
+                Some(COLUMNS.len() + 1),
+                format!(
+                    "wrong header: {} columns, expected {} (`{}`)",
+                    fields.len(),
+                    COLUMNS.len(),
+                    COLUMNS.join(",")
+                ),
+            ));
+        }
+        Ok(r)
+    }
+
+    /// The metadata known so far (header comments, and the sidecar's when opened by path).
+    pub fn meta(&self) -> &Meta {
+        &self.meta
+    }
+
+    /// The file named in errors.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The reference frame, from `over` if given, else the metadata; an error if neither.
+    pub fn frame_or(&self, over: Option<Frame>) -> Result<Frame, LogError> {
+        over.or(self.meta.frame).ok_or_else(|| no_frame(&self.path))
+    }
+
+    fn at(&self, column: Option<usize>, message: impl Into<String>) -> LogError {
+        err(&self.path, Some(self.lines.line().max(1)), column, message)
+    }
+
+    fn next_line(&mut self) -> Result<bool, LogError> {
+        self.lines.next_line(&mut self.buf).map_err(|e| match e {
+            LineError::TooLong { line, field } => err(
+                &self.path,
+                Some(line),
+                Some(field),
+                format!(
+                    "line longer than {MAX_LINE_BYTES} bytes (starts `{}`)",
+                    shown(&self.buf)
+                ),
+            ),
+            LineError::Io { line, error } => err(
+                &self.path,
+                Some(line),
                 None,
-                format!("row has {} fields, expected {}", rec.len(), COLUMNS.len()),
+                format!(
+                    "read error after {} complete lines (truncated or corrupt file?): {}",
+                    line - 1,
+                    shown(error.to_string().as_bytes())
+                ),
+            ),
+        })
+    }
+
+    /// The next row, checked; `None` at the end. At the end, a log without rows, or with one row
+    /// and no sample period, is an error.
+    pub fn next_row(&mut self) -> Result<Option<Row>, LogError> {
+        loop {
+            if !self.next_line()? {
+                return match self.rows {
+                    0 => Err(err(&self.path, Some(self.header_line + 1), None, "no data rows")),
+                    1 if self.meta.sample_period.is_none() => Err(err(
+                        &self.path,
+                        Some(self.lines.line() + 1),
+                        None,
+                        "a single row and no sample period: the time step is unknown",
+                    )),
+                    _ => Ok(None),
+                };
+            }
+            if !self.buf.trim_ascii().is_empty() {
+                break;
+            }
+        }
+        let row = self.parse_row()?;
+        self.rows += 1;
+        self.prev_t = Some(row.t);
+        Ok(Some(row))
+    }
+
+    fn parse_row(&self) -> Result<Row, LogError> {
+        let n = self.buf.split(|&b| b == b',').count();
+        if n != COLUMNS.len() {
+            let col = n.min(COLUMNS.len()) + 1;
+            let what = if n < COLUMNS.len() {
+                format!("`{}` missing", COLUMNS[n])
+            } else {
+                "an extra field".to_string()
+            };
+            return Err(self.at(
+                Some(col),
+                format!("row has {n} fields, expected {} ({what})", COLUMNS.len()),
             ));
         }
         let mut v = [0.0_f64; 15];
-        for (j, field) in rec.iter().enumerate() {
-            v[j] = field.trim().parse::<f64>().map_err(|_| {
-                err(
-                    path,
-                    line,
-                    Some(j + 1),
-                    format!("column `{}`: `{}` is not a number", COLUMNS[j], field),
-                )
-            })?;
+        for (j, field) in self.buf.split(|&b| b == b',').enumerate() {
+            let name = COLUMNS[j];
+            let bad = |m: &str| self.at(Some(j + 1), format!("column `{name}`: `{}` {m}", shown(field)));
+            let text = std::str::from_utf8(field).map_err(|_| bad("is not valid UTF-8"))?;
+            let x: f64 = text.trim().parse().map_err(|_| bad("is not a number"))?;
+            let quat = (10..14).contains(&j);
+            if !(x.is_finite() || quat && x.is_nan()) {
+                return Err(bad("is not finite"));
+            }
+            let bound = match j {
+                0 => T_MAX,
+                1..=3 => VALUE_BOUNDS[0].1,
+                4..=6 => VALUE_BOUNDS[1].1,
+                7..=9 => VALUE_BOUNDS[2].1,
+                _ => f64::INFINITY,
+            };
+            if x.abs() > bound {
+                let unit = match j {
+                    0 => "s",
+                    _ => VALUE_BOUNDS[(j - 1) / 3].0,
+                };
+                return Err(bad(&format!("is beyond ±{bound:e} {unit}")));
+            }
+            v[j] = x;
+        }
+        if let Some(p) = self.prev_t {
+            if v[0] - p < MIN_STEP_S {
+                return Err(self.at(
+                    Some(1),
+                    format!(
+                        "column `t`: {} does not increase from the row before ({p}) by at least {MIN_STEP_S:e} s",
+                        v[0]
+                    ),
+                ));
+            }
         }
         let moving = match v[14] {
             0.0 => false,
             1.0 => true,
-            m => {
-                return Err(err(
-                    path,
-                    line,
-                    Some(15),
-                    format!("column `moving`: `{m}` is neither 0 nor 1"),
-                ))
-            }
+            m => return Err(self.at(Some(15), format!("column `moving`: `{m}` is neither 0 nor 1"))),
         };
         let q = [v[10], v[11], v[12], v[13]];
-        let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
-        let truth = (n.is_finite() && n > 0.5).then(|| q.map(|c| c / n));
-        rows.push(Row {
+        let truth = if q.iter().all(|c| c.is_nan()) {
+            None
+        } else if let Some(j) = q.iter().position(|c| c.is_nan()) {
+            return Err(self.at(
+                Some(11 + j),
+                format!(
+                    "column `{}`: `nan` in a quaternion with numbers (all four or none)",
+                    COLUMNS[10 + j]
+                ),
+            ));
+        } else {
+            let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if !(0.5..=2.0).contains(&n) {
+                return Err(self.at(
+                    Some(11),
+                    format!("columns `qw`..`qz`: quaternion norm {n:e} is not near 1 (0.5 to 2)"),
+                ));
+            }
+            Some(q.map(|c| c / n))
+        };
+        Ok(Row {
             t: v[0],
             gyr: [v[1], v[2], v[3]],
             acc: [v[4], v[5], v[6]],
             mag: [v[7], v[8], v[9]],
             truth,
             moving,
-        });
+        })
     }
-    if rows.is_empty() {
-        return Err(err(path, Some(header_line + 1), None, "no data rows"));
+
+    /// Every remaining row, at most [`MAX_ROWS`], allocated fallibly.
+    pub fn collect_rows(&mut self) -> Result<Vec<Row>, LogError> {
+        let mut rows: Vec<Row> = Vec::new();
+        while let Some(r) = self.next_row()? {
+            if rows.len() >= MAX_ROWS {
+                return Err(self.at(None, format!("more than {MAX_ROWS} rows: split the log")));
+            }
+            rows.try_reserve(1).map_err(|_| {
+                self.at(
+                    None,
+                    format!(
+                        "out of memory holding {} rows: split the log or give it more memory",
+                        rows.len()
+                    ),
+                )
+            })?;
+            rows.push(r);
+        }
+        Ok(rows)
     }
-    let side = sidecar_meta(path)?;
-    meta.frame = meta.frame.or(side.frame);
-    meta.sample_period = meta.sample_period.or(side.sample_period);
-    meta.source = meta.source.or(side.source);
-    meta.license = meta.license.or(side.license);
+}
+
+fn no_frame(path: &Path) -> LogError {
+    err(
+        path,
+        None,
+        None,
+        "no reference frame: give it in a `# frame:` header line, a NAME.json sidecar \
+         (`reference_frame`), a trials.json beside the file, or with --frame",
+    )
+}
+
+/// Reads a whole log and its metadata (see [`LogReader::open`]).
+pub fn read_log(path: &Path) -> Result<Log, LogError> {
+    let mut r = LogReader::open(path)?;
+    let rows = r.collect_rows()?;
     Ok(Log {
         path: path.to_path_buf(),
         name: log_name(path),
-        meta,
+        meta: r.meta,
         rows,
     })
 }
 
-fn apply_meta(meta: &mut Meta, key: &str, value: &str) -> Result<(), String> {
-    match key {
-        "frame" | "reference_frame" => {
-            meta.frame = Some(parse_frame(value).ok_or_else(|| format!("unknown frame `{value}`"))?);
-        }
-        "sample_period_s" | "sample_period" => {
-            let p: f64 = value
-                .parse()
-                .map_err(|_| format!("sample period `{value}` is not a number"))?;
-            if !(p.is_finite() && p > 0.0) {
-                return Err(format!("sample period `{value}` must be positive"));
-            }
-            meta.sample_period = Some(p);
-        }
-        "source" => meta.source = Some(value.to_string()),
-        "license" | "licence" => meta.license = Some(value.to_string()),
-        _ => {}
-    }
-    Ok(())
-}
-
-/// A frame from `ned`/`enu`/`nwu`, or from a description starting with one (`"ENU: x east…"`).
-fn parse_frame(s: &str) -> Option<Frame> {
-    let head: String = s.trim().chars().take_while(|c| c.is_ascii_alphabetic()).collect();
-    Frame::parse(&head)
-}
-
-/// Metadata from `NAME.json` beside the log, or from a BROAD `trials.json` listing it.
-fn sidecar_meta(path: &Path) -> Result<Meta, LogError> {
-    let mut meta = Meta::default();
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let side = dir.join(format!("{}.json", log_name(path)));
-    if side.is_file() {
-        let v = read_json(&side)?;
-        for key in ["reference_frame", "sample_period_s", "source", "license"] {
-            if let Some(x) = v.get(key) {
-                let s = match x {
-                    serde_json::Value::String(s) => s.clone(),
-                    other => other.to_string(),
-                };
-                apply_meta(&mut meta, key, &s).map_err(|m| err(&side, None, None, m))?;
-            }
-        }
-        return Ok(meta);
-    }
-    let trials = dir.join("trials.json");
-    if trials.is_file() {
-        let v = read_json(&trials)?;
-        let file = path
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let entry = v.get("trials").and_then(|t| t.as_array()).and_then(|a| {
-            a.iter()
-                .find(|t| t.get("file").and_then(|f| f.as_str()) == Some(file.as_str()))
-        });
-        if let Some(entry) = entry {
-            meta.frame = v
-                .get("frames")
-                .and_then(|f| f.get("reference"))
-                .and_then(|r| r.as_str())
-                .and_then(parse_frame);
-            meta.sample_period = entry
-                .get("sample_period_s")
-                .and_then(|p| p.as_f64())
-                .filter(|p| *p > 0.0);
-            meta.source = v.get("upstream").and_then(|s| s.as_str()).map(String::from);
-            meta.license = v.get("license").and_then(|s| s.as_str()).map(String::from);
-        }
-    }
-    Ok(meta)
-}
-
-fn read_json(path: &Path) -> Result<serde_json::Value, LogError> {
-    let text = std::fs::read_to_string(path).map_err(|e| err(path, None, None, format!("cannot read: {e}")))?;
-    serde_json::from_str(&text)
-        .map_err(|e| err(path, Some(e.line() as u64), Some(e.column()), format!("bad JSON: {e}")))
+/// Reads a whole log from `input` (plain CSV; `path` names it in errors), with the metadata
+/// of its comment lines only. What the fuzz target drives.
+pub fn read_log_from(input: impl Read, path: &Path) -> Result<Log, LogError> {
+    let mut r = LogReader::new(BufReader::with_capacity(1 << 16, input), path)?;
+    let rows = r.collect_rows()?;
+    Ok(Log {
+        path: path.to_path_buf(),
+        name: log_name(path),
+        meta: r.meta,
+        rows,
+    })
 }
 
 /// Every log named by `inputs` (see [`expand_inputs`]), read in parallel, in input order; the
@@ -374,7 +516,7 @@ pub fn expand_inputs(args: &[PathBuf]) -> Result<Vec<PathBuf>, LogError> {
                 return Err(err(a, None, None, "directory holds no .csv or .csv.gz log"));
             }
             out.extend(files);
-        } else if a.is_file() {
+        } else if a.exists() {
             out.push(a.clone());
         } else {
             return Err(err(a, None, None, "no such file or directory"));

@@ -15,8 +15,15 @@ pub struct Run {
 }
 
 /// Runs `spec` over every row of `log` (magnetometer withheld when `no_mag`), expressing the
-/// estimates in `frame`.
+/// estimates in `frame`. Aborts if the estimates do not fit in memory: the tool uses
+/// [`try_run_filter`].
 pub fn run_filter(spec: &FilterSpec, log: &Log, frame: Frame, no_mag: bool) -> Run {
+    try_run_filter(spec, log, frame, no_mag).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`run_filter`], with the estimates allocated fallibly: an error (naming the log) if they do
+/// not fit in memory.
+pub fn try_run_filter(spec: &FilterSpec, log: &Log, frame: Frame, no_mag: bool) -> Result<Run, String> {
     let initial_ned = log.rows.iter().find_map(|r| r.truth).and_then(|q| {
         let q = UnitQuaternion::try_new(Quaternion::new(q[0], q[1], q[2], q[3]))?;
         Some(frame.attitude_to_ned(q))
@@ -26,17 +33,23 @@ pub fn run_filter(spec: &FilterSpec, log: &Log, frame: Frame, no_mag: bool) -> R
         initial_ned,
     };
     let mut filter = (spec.build)(&ctx);
-    let mut out = Vec::with_capacity(log.rows.len());
+    let mut out: Vec<[f64; 4]> = Vec::new();
+    out.try_reserve_exact(log.rows.len()).map_err(|_| {
+        format!(
+            "{}: out of memory for the estimates of {} rows: split the log",
+            log.path.display(),
+            log.rows.len()
+        )
+    })?;
     let start = Instant::now();
     for (i, r) in log.rows.iter().enumerate() {
         let mag = (!no_mag).then(|| Vector3::from(r.mag));
         filter.update(Vector3::from(r.gyr), Vector3::from(r.acc), mag, log.dt(i));
-        out.push(filter.quaternion());
+        out.push(frame.attitude_from_ned(filter.quaternion()).to_array());
     }
     let secs = start.elapsed().as_secs_f64();
-    let estimates = out.into_iter().map(|q| frame.attitude_from_ned(q).to_array()).collect();
-    Run {
-        estimates,
+    Ok(Run {
+        estimates: out,
         updates_per_second: log.rows.len() as f64 / secs.max(1e-9),
-    }
+    })
 }

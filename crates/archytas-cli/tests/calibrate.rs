@@ -165,7 +165,10 @@ fn a_log_turned_about_one_axis_reports_which_way_to_turn() {
         .args(["calibrate", log.to_str().unwrap(), "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Nothing could be fitted: the report says why, but an all-identity profile is not written
+    // (exit 2).
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing could be fitted"));
     let report = String::from_utf8_lossy(&o.stdout);
     // Turning at a constant 0.5 rad/s has no gyro variance, but it is not rest.
     assert!(
@@ -178,9 +181,7 @@ fn a_log_turned_about_one_axis_reports_which_way_to_turn() {
         report.contains("turn the board about its x axis") || report.contains("turn the board about its y axis"),
         "{report}"
     );
-    // The profile is still written, with an identity magnetometer part.
-    let p: CalibrationProfile<f64> = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    assert_eq!(p.mag.source, CalibrationSource::Identity);
+    assert!(!out.exists(), "an identity profile was written");
 }
 
 #[test]

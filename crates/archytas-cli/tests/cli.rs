@@ -34,7 +34,7 @@ fn bad_inputs_name_file_line_and_column_and_exit_2() {
     let d = tmpdir("bad");
     let good = row(0.0, [0.0; 3], [1.0, 0.0, 0.0, 0.0], 1);
     let cases = [
-        ("header.csv", format!("t,gyr_x\n{good}\n"), ":1: wrong header"),
+        ("header.csv", format!("t,gyr_x\n{good}\n"), ":1:3: wrong header"),
         (
             "field.csv",
             format!("# frame: enu\n{HEADER}\n{good}\n0.01,0,abc,0,0,0,9.81,20,0,-40,1,0,0,0,1\n"),
@@ -43,7 +43,7 @@ fn bad_inputs_name_file_line_and_column_and_exit_2() {
         (
             "length.csv",
             format!("# frame: enu\n{HEADER}\n{good}\n0.01,0,0\n"),
-            ":4: row has 3 fields, expected 15",
+            ":4:4: row has 3 fields, expected 15",
         ),
         (
             "moving.csv",
@@ -215,7 +215,8 @@ fn eval_without_arguments_runs_the_bundled_fixtures() {
 fn trials_json_beside_broad_files_gives_frame_and_period() {
     let d = tmpdir("trials");
     let good = row(0.0, [0.0; 3], [1.0, 0.0, 0.0, 0.0], 1);
-    write(&d.join("07_x.csv"), &format!("{HEADER}\n{good}\n{good}\n"));
+    let next = row(0.01, [0.0; 3], [1.0, 0.0, 0.0, 0.0], 1);
+    write(&d.join("07_x.csv"), &format!("{HEADER}\n{good}\n{next}\n"));
     write(
         &d.join("trials.json"),
         r#"{"frames": {"reference": "ENU: x east, y (magnetic) north, z up"}, "license": "CC BY 4.0",

@@ -1,0 +1,98 @@
+//! `archytas replay LOG --filter NAME --out FILE`: one filter over a log, streamed (the log is
+//! never held in memory: only the rows before the first ground-truth sample, which the
+//! gyro-only baseline starts from), written atomically.
+
+use crate::filters::{self, FilterContext, FilterSpec};
+use crate::log::{LogReader, Row};
+use crate::output::{refuse_aliasing, write_atomic, write_error};
+use archytas_math::{Frame, Quaternion, UnitQuaternion, Vector3};
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+/// Command-line arguments of `archytas replay`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ReplayArgs {
+    /// The log (CSV or CSV.gz in the fixture format).
+    pub log: PathBuf,
+    /// The filter to run (see `archytas eval --help` for the list).
+    #[arg(long)]
+    pub filter: String,
+    /// Withhold the magnetometer (6D).
+    #[arg(long)]
+    pub no_mag: bool,
+    /// Reference frame of the output, overriding the log's metadata.
+    #[arg(long, value_parser = crate::parse_frame_arg)]
+    pub frame: Option<Frame>,
+    /// Output CSV file (`t,qw,qx,qy,qz` per input row); never the log or its metadata files.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// The filter called `name`, or the message listing the known ones.
+pub fn lookup(name: &str) -> Result<&'static FilterSpec, String> {
+    filters::find(name).ok_or_else(|| format!("unknown filter `{name}` (known: {})", filters::names()))
+}
+
+/// The subcommand. The estimates are those of [`crate::run::run_filter`] over the same log, row
+/// for row. Errors come back as the message for exit code 2, with nothing written.
+pub fn command(a: &ReplayArgs) -> Result<(), String> {
+    let spec = lookup(&a.filter)?;
+    refuse_aliasing(&a.out, std::slice::from_ref(&a.log))?;
+    let mut rdr = LogReader::open(&a.log).map_err(|e| e.to_string())?;
+    let frame = rdr.frame_or(a.frame).map_err(|e| e.to_string())?;
+    // Look ahead to the second row (dt of row 0) and the first ground truth (the baseline's
+    // start), like `run_filter` on the whole log.
+    let mut ahead: VecDeque<Row> = VecDeque::new();
+    while ahead.len() < 2 || !ahead.iter().any(|r| r.truth.is_some()) {
+        match rdr.next_row().map_err(|e| e.to_string())? {
+            Some(r) => {
+                ahead
+                    .try_reserve(1)
+                    .map_err(|_| format!("{}: out of memory looking for the first ground truth", a.log.display()))?;
+                ahead.push_back(r);
+            }
+            None => break,
+        }
+    }
+    let period = rdr.meta().sample_period;
+    let first_dt = period.unwrap_or_else(|| ahead[1].t - ahead[0].t);
+    let initial_ned = ahead.iter().find_map(|r| r.truth).and_then(|q| {
+        let q = UnitQuaternion::try_new(Quaternion::new(q[0], q[1], q[2], q[3]))?;
+        Some(frame.attitude_to_ned(q))
+    });
+    let mut filter = (spec.build)(&FilterContext {
+        sample_period: first_dt,
+        initial_ned,
+    });
+    let mut rows = 0u64;
+    let mut prev_t: Option<f64> = None;
+    write_atomic(&a.out, |w| {
+        let werr = write_error(&a.out);
+        writeln!(w, "t,qw,qx,qy,qz").map_err(&werr)?;
+        loop {
+            let r = match ahead.pop_front() {
+                Some(r) => r,
+                None => match rdr.next_row().map_err(|e| e.to_string())? {
+                    Some(r) => r,
+                    None => break,
+                },
+            };
+            let dt = period.unwrap_or(prev_t.map_or(first_dt, |p| r.t - p));
+            prev_t = Some(r.t);
+            let mag = (!a.no_mag).then(|| Vector3::from(r.mag));
+            filter.update(Vector3::from(r.gyr), Vector3::from(r.acc), mag, dt);
+            let q = frame.attitude_from_ned(filter.quaternion()).to_array();
+            writeln!(w, "{},{:.9},{:.9},{:.9},{:.9}", r.t, q[0], q[1], q[2], q[3]).map_err(&werr)?;
+            rows += 1;
+        }
+        Ok(())
+    })?;
+    eprintln!(
+        "{}: {rows} rows, filter {} ({}), frame {frame}, written to {}",
+        a.log.display(),
+        spec.name,
+        if a.no_mag { "6D" } else { "9D" },
+        a.out.display()
+    );
+    Ok(())
+}
