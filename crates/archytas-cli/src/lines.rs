@@ -106,6 +106,15 @@ impl<R: BufRead> BoundedLines<R> {
     }
 }
 
+/// `x` in at most ~25 characters: plain for 1e-4 ≤ |x| < 1e9 and 0, else in exponent form.
+pub fn num(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// At most [`MAX_SHOWN_CHARS`] characters of `bytes` (invalid UTF-8 replaced, control
 /// characters escaped), with `…` when cut: what an error message may echo of its input.
 pub fn shown(bytes: &[u8]) -> String {
@@ -114,7 +123,11 @@ pub fn shown(bytes: &[u8]) -> String {
     let mut out = String::new();
     let mut chars = text.chars();
     for c in chars.by_ref().take(MAX_SHOWN_CHARS) {
-        out.extend(c.escape_debug());
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
     }
     if chars.next().is_some() || cut < bytes.len() {
         out.push('…');
@@ -172,6 +185,11 @@ mod tests {
         assert_eq!(shown(&[0u8; 100]).chars().count(), MAX_SHOWN_CHARS * 2 + 1);
         assert!(shown(&[0u8; 100]).starts_with("\\0\\0"));
         assert_eq!(shown(b"\xff1"), "\u{fffd}1");
+        assert_eq!(shown(b"\"a\"\t"), "\"a\"\\t");
+        assert_eq!(
+            (num(0.0), num(-0.01), num(1e-300), num(1e300)),
+            ("0".into(), "-0.01".into(), "1e-300".into(), "1e300".into())
+        );
         assert_eq!(shown("é".repeat(50).as_bytes()), format!("{}…", "é".repeat(40)));
     }
 }

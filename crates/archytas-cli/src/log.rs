@@ -26,7 +26,7 @@
 //! without a sample period (no time step).
 
 pub use crate::lines::MAX_LINE_BYTES;
-use crate::lines::{shown, BoundedLines, LineError};
+use crate::lines::{num, shown, BoundedLines, LineError};
 use crate::sidecar::{apply_meta, sidecar_meta};
 use archytas_math::Frame;
 use std::fmt;
@@ -394,8 +394,9 @@ impl<R: BufRead> LogReader<R> {
                 return Err(self.at(
                     Some(1),
                     format!(
-                        "column `t`: {} does not increase from the row before ({p}) by at least {MIN_STEP_S:e} s",
-                        v[0]
+                        "column `t`: {} does not increase from the row before ({}) by at least {MIN_STEP_S:e} s",
+                        num(v[0]),
+                        num(p)
                     ),
                 ));
             }
@@ -403,7 +404,7 @@ impl<R: BufRead> LogReader<R> {
         let moving = match v[14] {
             0.0 => false,
             1.0 => true,
-            m => return Err(self.at(Some(15), format!("column `moving`: `{m}` is neither 0 nor 1"))),
+            m => return Err(self.at(Some(15), format!("column `moving`: `{}` is neither 0 nor 1", num(m)))),
         };
         let q = [v[10], v[11], v[12], v[13]];
         let truth = if q.iter().all(|c| c.is_nan()) {
@@ -421,7 +422,10 @@ impl<R: BufRead> LogReader<R> {
             if !(0.5..=2.0).contains(&n) {
                 return Err(self.at(
                     Some(11),
-                    format!("columns `qw`..`qz`: quaternion norm {n:e} is not near 1 (0.5 to 2)"),
+                    format!(
+                        "columns `qw`..`qz`: quaternion norm {} is not near 1 (0.5 to 2)",
+                        num(n)
+                    ),
                 ));
             }
             Some(q.map(|c| c / n))

@@ -84,7 +84,10 @@ pub fn check_period(p: f64) -> Result<f64, String> {
     if p.is_finite() && (lo..=hi).contains(&p) {
         Ok(p)
     } else {
-        Err(format!("sample period {p:e} s is outside [{lo:e}, {hi}] s"))
+        Err(format!(
+            "sample period {} s is outside [{lo:e}, {hi}] s",
+            crate::lines::num(p)
+        ))
     }
 }
 
