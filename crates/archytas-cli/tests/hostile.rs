@@ -13,8 +13,10 @@ const FRAME: &str = "# frame: enu\n";
 /// The longest stderr a refusal may print beyond the path(s) it names, bytes.
 const MAX_MESSAGE: usize = 400;
 
+/// The binary under test; `ARCHYTAS_TEST_BIN` runs these tests against another build (to
+/// check that they fail on one without the fixes).
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_archytas"))
+    Command::new(std::env::var_os("ARCHYTAS_TEST_BIN").unwrap_or(env!("CARGO_BIN_EXE_archytas").into()))
 }
 
 /// A valid row at time `t`.
