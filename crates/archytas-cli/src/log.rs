@@ -485,7 +485,7 @@ pub fn read_log(path: &Path) -> Result<Log, LogError> {
 }
 
 /// Reads a whole log from `input` (plain CSV; `path` names it in errors), with the metadata
-/// of its comment lines only. What the fuzz target drives.
+/// of its comment lines only.
 pub fn read_log_from(input: impl Read, path: &Path) -> Result<Log, LogError> {
     let mut r = LogReader::new(BufReader::with_capacity(1 << 16, input), path)?;
     let rows = r.collect_rows()?;
@@ -495,6 +495,17 @@ pub fn read_log_from(input: impl Read, path: &Path) -> Result<Log, LogError> {
         meta: r.meta,
         rows,
     })
+}
+
+/// Reads a whole log from bytes in memory, gunzipped if they start with the gzip magic
+/// (`1f 8b`), with the metadata of its comment lines only (`path` names it in errors). What the
+/// `log_parser` fuzz target drives.
+pub fn read_log_bytes(data: &[u8], path: &Path) -> Result<Log, LogError> {
+    if data.starts_with(&[0x1f, 0x8b]) {
+        read_log_from(flate2::read::MultiGzDecoder::new(data), path)
+    } else {
+        read_log_from(data, path)
+    }
 }
 
 /// Every log named by `inputs` (see [`expand_inputs`]), read in parallel, in input order; the

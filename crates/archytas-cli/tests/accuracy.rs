@@ -1,8 +1,30 @@
 //! End-to-end accuracy of the registered filters against the optical ground truth of the bundled
-//! BROAD excerpts (official metric). The bounds sit above the measured figures (see the
-//! comments) with a margin for platform rounding; a regression in a filter fails here.
+//! BROAD excerpts (official metric). Each filter, fixture and mode has its own bound: the figure
+//! measured on this commit plus [`MARGIN`] (10 %), so a change that makes one filter 10 % worse on
+//! one fixture fails here (e.g. `quat`'s `tau_mag` 15 → 4 s, +37 % total on fixture 02, does),
+//! while a ~2 % change (rounding, a start-up fix) passes. A filter that gets better should have
+//! its figures here lowered with it.
+//!
+//! These are **training** figures for `quat` and `dcm` (their gains were tuned on BROAD, these
+//! excerpts included); `gyro` and `dcm-seed` are untuned baselines.
 
 use archytas_cli::{filters, fixtures_dir, log, metrics, run};
+
+/// The allowed relative excess over the measured figure.
+const MARGIN: f64 = 0.10;
+
+/// Measured (total°, inclination°) RMSE per fixture: [fixture 02 (undisturbed slow rotation),
+/// fixture 28 (stationary magnet)], for (filter, 6D).
+const MEASURED: &[(&str, bool, [(f64, f64); 2])] = &[
+    ("quat", false, [(0.971, 0.353), (1.382, 0.818)]),
+    ("dcm", false, [(2.205, 0.580), (1.766, 0.877)]),
+    ("dcm-seed", false, [(1.850, 1.093), (39.577, 16.703)]),
+    ("gyro", false, [(11.474, 8.653), (9.180, 7.817)]),
+    // 6D: only the inclination is meaningful (the heading is unobservable).
+    ("quat", true, [(f64::NAN, 0.353), (f64::NAN, 0.818)]),
+    ("dcm", true, [(f64::NAN, 0.593), (f64::NAN, 0.886)]),
+    ("dcm-seed", true, [(f64::NAN, 1.093), (f64::NAN, 16.630)]),
+];
 
 fn fixture_logs() -> Vec<(log::Log, archytas_math::Frame)> {
     let files = log::expand_inputs(&[fixtures_dir()]).unwrap();
@@ -31,36 +53,44 @@ fn scores(name: &str, no_mag: bool) -> Vec<(String, f64, f64)> {
         .collect()
 }
 
-#[test]
-fn quat_is_accurate_in_9d_and_6d() {
-    // Measured: 9D total 0.97° / 1.38°, inclination 0.35° / 0.82°; 6D inclination the same.
-    for (log, total, incl) in scores("quat", false) {
-        assert!(total < 2.0, "{log}: 9D total {total}°");
-        assert!(incl < 1.1, "{log}: 9D inclination {incl}°");
+fn check(name: &str) {
+    let mut failures = Vec::new();
+    for (filter, no_mag, measured) in MEASURED.iter().filter(|m| m.0 == name) {
+        let mode = if *no_mag { "6D" } else { "9D" };
+        for ((log, total, incl), (mt, mi)) in scores(filter, *no_mag).into_iter().zip(measured) {
+            for (what, got, m) in [("total", total, *mt), ("inclination", incl, *mi)] {
+                if m.is_nan() {
+                    continue;
+                }
+                let bound = m * (1.0 + MARGIN);
+                if !(got <= bound) {
+                    failures.push(format!(
+                        "{filter} {mode} {log}: {what} {got:.3}° > {bound:.3}° (measured {m:.3}° + {:.0} %)",
+                        MARGIN * 100.0
+                    ));
+                }
+            }
+        }
     }
-    for (log, _, incl) in scores("quat", true) {
-        assert!(incl < 1.1, "{log}: 6D inclination {incl}°");
-    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
-fn dcm_is_accurate_in_9d_and_6d() {
-    // Measured: 9D total 2.21° / 1.77°, inclination 0.58° / 0.88°; 6D inclination 0.59° / 0.89°.
-    for (log, total, incl) in scores("dcm", false) {
-        assert!(total < 3.0, "{log}: 9D total {total}°");
-        assert!(incl < 1.2, "{log}: 9D inclination {incl}°");
-    }
-    for (log, _, incl) in scores("dcm", true) {
-        assert!(incl < 1.2, "{log}: 6D inclination {incl}°");
-    }
+fn quat_is_within_10_percent_of_its_measured_accuracy() {
+    check("quat");
 }
 
 #[test]
-fn seed_dcm_baseline_and_gyro_only_are_worse_than_the_filters() {
-    // The seed's DCM is reported as it is (measured 1.85° on the undisturbed excerpt, 39.6° near
-    // the magnet, which it cannot reject); the gyro-only baseline drifts (11.5° / 9.2°).
+fn dcm_is_within_10_percent_of_its_measured_accuracy() {
+    check("dcm");
+}
+
+#[test]
+fn baselines_are_within_10_percent_and_worse_than_the_filters() {
+    check("dcm-seed");
+    check("gyro");
+    // The seed's DCM has no magnetic rejection; the gyro-only baseline drifts.
     let seed = scores("dcm-seed", false);
-    assert!(seed[0].1 < 3.0, "{seed:?}");
     assert!(seed[1].1 > 10.0, "the seed has no magnetic rejection: {seed:?}");
     let gyro = scores("gyro", false);
     let quat = scores("quat", false);
