@@ -37,6 +37,7 @@ struct Ran {
 
 /// Runs `cmd` with stdout and stderr to files in `dir`, and reaps it with `wait4` for its own
 /// peak RSS (not that of other tests' children).
+#[allow(clippy::zombie_processes)] // reaped by `wait4`, which std's `Child` does not know about
 fn run(mut cmd: Command, dir: &Path) -> Ran {
     let (o, e) = (dir.join("stdout.txt"), dir.join("stderr.txt"));
     let child = cmd
