@@ -13,9 +13,12 @@ use archytas_cli::{filters, fixtures_dir, log, metrics, run};
 /// The allowed relative excess over the measured figure.
 const MARGIN: f64 = 0.10;
 
+/// (total°, inclination°) on fixture 02 and fixture 28.
+type PerFixture = [(f64, f64); 2];
+
 /// Measured (total°, inclination°) RMSE per fixture: [fixture 02 (undisturbed slow rotation),
 /// fixture 28 (stationary magnet)], for (filter, 6D).
-const MEASURED: &[(&str, bool, [(f64, f64); 2])] = &[
+const MEASURED: &[(&str, bool, PerFixture)] = &[
     ("quat", false, [(0.971, 0.353), (1.382, 0.818)]),
     ("dcm", false, [(2.205, 0.580), (1.766, 0.877)]),
     ("dcm-seed", false, [(1.850, 1.093), (39.577, 16.703)]),
@@ -63,7 +66,8 @@ fn check(name: &str) {
                     continue;
                 }
                 let bound = m * (1.0 + MARGIN);
-                if !(got <= bound) {
+                // NaN (a broken filter) fails too.
+                if got.is_nan() || got > bound {
                     failures.push(format!(
                         "{filter} {mode} {log}: {what} {got:.3}° > {bound:.3}° (measured {m:.3}° + {:.0} %)",
                         MARGIN * 100.0
