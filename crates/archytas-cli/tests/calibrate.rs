@@ -241,3 +241,52 @@ fn several_logs_are_pooled() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn calibrate_refuses_non_finite_huge_and_unfittable_samples_with_exit_2() {
+    let dir = tmpdir("values");
+    let header =
+        "# sample_period_s: 0.01\nt,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,qw,qx,qy,qz,moving\n";
+    let log = |name: &str, row: &dyn Fn(usize) -> String| {
+        let p = dir.join(name);
+        let rows: String = (0..500).map(row).collect();
+        std::fs::write(&p, format!("{header}{rows}")).unwrap();
+        p
+    };
+    let cases = [
+        (
+            log("nan.csv", &|i| {
+                format!(
+                    "{},nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,0\n",
+                    i as f64 * 0.01
+                )
+            }),
+            "nan.csv:3:2: column `gyr_x`: `nan` is not finite",
+        ),
+        (
+            log("huge.csv", &|i| {
+                format!("{},0,0,0,0,0,9.8,1e300,1e300,1e300,1,0,0,0,0\n", i as f64 * 0.01)
+            }),
+            "huge.csv:3:8: column `mag_x`: `1e300` is beyond",
+        ),
+        // At the bounds and constant: never still (gyro mean too large), no mag coverage, no
+        // accel faces: nothing fitted, so no all-identity profile.
+        (
+            log("edge.csv", &|i| {
+                format!("{},1e3,1e3,1e3,1e4,1e4,1e4,1e5,1e5,1e5,1,0,0,0,0\n", i as f64 * 0.01)
+            }),
+            "edge.csv: nothing could be fitted",
+        ),
+    ];
+    for (p, expect) in cases {
+        let out = dir.join("p.json");
+        let o = Command::new(env!("CARGO_BIN_EXE_archytas"))
+            .args(["calibrate", p.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", p.display());
+        assert!(err.contains(expect), "{err}");
+        assert!(!out.exists(), "{}: a profile was written", p.display());
+    }
+}
