@@ -336,9 +336,7 @@ pub fn command(args: &CalibrateArgs) -> Result<(), String> {
     }
     if let Some(out) = &args.out {
         let json = serde_json::to_string_pretty(&c.profile).map_err(|e| e.to_string())? + "\n";
-        crate::write_atomic(out, |w| {
-            w.write_all(json.as_bytes()).map_err(crate::output::write_error(out))
-        })?;
+        crate::write_atomic(out, |w| w.write_all(json.as_bytes()))?;
         println!("profile written to {}", out.display());
     }
     Ok(())

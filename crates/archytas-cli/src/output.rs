@@ -89,9 +89,15 @@ pub fn refuse_aliasing(out: &Path, logs: &[PathBuf]) -> Result<(), String> {
 
 /// Writes `out` through a temporary file beside it and a rename: `out` ends up holding either
 /// everything `fill` wrote or what it held before, never a partial file, and no temporary file
-/// stays behind (on error, nor on a signal once [`install_signal_cleanup`] ran). `fill`'s
-/// error is returned as it is; a write error names `out`.
-pub fn write_atomic(out: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<(), String>) -> Result<(), String> {
+/// stays behind (on error, nor on a signal once [`install_signal_cleanup`] ran). The error
+/// names `out`.
+pub fn write_atomic(out: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), String> {
+    write_atomic_or(out, |w| fill(w).map_err(write_error(out)))
+}
+
+/// [`write_atomic`] for a `fill` that can fail for other reasons than writing (a bad input row
+/// while streaming): its message is returned as it is.
+pub fn write_atomic_or(out: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<(), String>) -> Result<(), String> {
     let dir = out
         .parent()
         .filter(|p| !p.as_os_str().is_empty())

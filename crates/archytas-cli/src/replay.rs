@@ -4,7 +4,7 @@
 
 use crate::filters::{self, FilterContext, FilterSpec};
 use crate::log::{LogReader, Row};
-use crate::output::{refuse_aliasing, write_atomic, write_error};
+use crate::output::{refuse_aliasing, write_atomic_or, write_error};
 use archytas_math::{Frame, Quaternion, UnitQuaternion, Vector3};
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -66,7 +66,7 @@ pub fn command(a: &ReplayArgs) -> Result<(), String> {
     });
     let mut rows = 0u64;
     let mut prev_t: Option<f64> = None;
-    write_atomic(&a.out, |w| {
+    write_atomic_or(&a.out, |w| {
         let werr = write_error(&a.out);
         writeln!(w, "t,qw,qx,qy,qz").map_err(&werr)?;
         loop {
