@@ -229,7 +229,13 @@ impl<R: BufRead> LogReader<R> {
         };
         loop {
             if !r.next_line()? {
-                return Err(r.at(None, "empty file: no header line"));
+                let line = r.lines.line() + 1;
+                let what = if line == 1 {
+                    "empty file: no header line"
+                } else {
+                    "no header line after the comments"
+                };
+                return Err(err(path, Some(line), None, what));
             }
             let line = r.lines.line();
             if line == 1 && r.buf.starts_with(b"\xef\xbb\xbf") {

@@ -97,7 +97,11 @@ fn cases() -> Vec<Case> {
     vec![
         // Structure.
         bad("empty.csv", vec![], ":1: empty file"),
-        bad("comments_only.csv", FRAME.as_bytes().to_vec(), ":1: empty file"),
+        bad(
+            "comments_only.csv",
+            FRAME.as_bytes().to_vec(),
+            ":2: no header line after the comments",
+        ),
         bad(
             "header_only.csv",
             format!("{FRAME}{HEADER}\n").into_bytes(),
