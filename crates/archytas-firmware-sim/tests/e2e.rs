@@ -38,6 +38,10 @@ const DISTURBANCE: (f64, f64) = (10.5, 11.5);
 /// default output mode (`!ANG:` only).
 const AN_OFF: f64 = 14.5;
 const END: f64 = 16.5;
+/// Largest difference between the firmware's `!ANG:` angles and the host `Dcm::<f32>::seed()`
+/// fed the same samples, degrees: 0.005° of output rounding + 0.0005° for the two f32
+/// implementations (50× the measured 1e-5°).
+const AGREEMENT_DEG: f64 = 0.0055;
 
 /// The profile preloaded in EEPROM: no hard iron, spans matching the DLHC gains at ±1.3 gauss
 /// (1100 LSB/gauss xy, 980 z) over ±50 µT, so calibrated values are field / 100 µT.
@@ -194,7 +198,9 @@ fn run(mcu: Mcu) {
     );
     assert!(lines.iter().all(|l| l.st & status::OVERRUN == 0), "a loop overran");
 
-    // --- the host archytas-dcm fed the same samples agrees within 0.05°
+    // --- the host archytas-dcm fed the same samples agrees within AGREEMENT_DEG: the `!ANG:`
+    // two-decimal rounding (0.005°) plus the f32 difference of `SeedDcm` and `Dcm::seed()`
+    // (measured worst 0.00501° over 791 loops on both MCUs: the difference is ~1e-5°)
     let mut host = Dcm::<f32>::seed();
     let p = profile();
     let mut worst = 0.0f64;
@@ -227,7 +233,7 @@ fn run(mcu: Mcu) {
             let d = angle_diff(h[i], l.ang[i]);
             worst = worst.max(d);
             assert!(
-                d <= 0.05,
+                d <= AGREEMENT_DEG,
                 "loop {k} (t {:.2} s) axis {i}: firmware {:?} vs host {:?}",
                 l.t,
                 l.ang,
@@ -345,7 +351,7 @@ fn report(mcu: Mcu, sim: &Sim, n: usize, worst: f64, default_mode_from: u64) {
     }
     let max = |v: &[u64]| *v.iter().max().unwrap_or(&0);
     let s = format!(
-        "firmware on {mcu:?} under simavr: {n} loops, host DCM agreement worst {worst:.3} deg\n\
+        "firmware on {mcu:?} under simavr: {n} loops, host DCM agreement worst {worst:.5} deg\n\
          DCM step (update + Euler), no-mag loops: mean {:.0} max {} cycles (budget 24000, C 39680); Euler angles alone {:.0}\n\
          DCM step on mag loops: mean {:.0} max {}; compass heading = difference {:.0} cycles (budget 8000, C 13302)\n\
          magnetometer read (I2C): mean {:.0} cycles\n\
