@@ -229,3 +229,63 @@ fn trials_json_beside_broad_files_gives_frame_and_period() {
     assert_eq!(log.rows.len(), 2);
     assert_eq!(log.dt(1), 0.0035);
 }
+
+/// Replays `log_path` with each filter through the binary and compares with `run_filter` on the
+/// log read whole, row for row (to the 9 decimals written).
+fn replay_matches_run_filter(log_path: &Path, filters: &[&str]) {
+    let log = archytas_cli::log::read_log(log_path).unwrap();
+    let frame = log.frame_or(None).unwrap();
+    for name in filters {
+        let out = log_path.with_extension(format!("{name}.out"));
+        let o = bin()
+            .args(["replay", "--filter", name, "--out"])
+            .arg(&out)
+            .arg(log_path)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let want = archytas_cli::run::run_filter(archytas_cli::filters::find(name).unwrap(), &log, frame, false);
+        let text = std::fs::read_to_string(&out).unwrap();
+        let _ = std::fs::remove_file(&out);
+        let lines: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(lines.len(), log.rows.len());
+        for (i, (l, q)) in lines.iter().zip(&want.estimates).enumerate() {
+            let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
+            assert_eq!(v[0], log.rows[i].t);
+            for k in 0..4 {
+                assert!((v[k + 1] - q[k]).abs() <= 5e-10, "{name} row {i}: {l} vs {q:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn streaming_replay_equals_run_filter_on_the_whole_log() {
+    // A fixture (dt from the sidecar's sample period).
+    let fixture = archytas_cli::fixtures_dir().join("broad_02_undisturbed_slow_rotation_B_excerpt.csv.gz");
+    let d = tmpdir("stream");
+    let copy = d.join("f02.csv.gz");
+    std::fs::copy(&fixture, &copy).unwrap();
+    std::fs::copy(
+        fixture.with_file_name("broad_02_undisturbed_slow_rotation_B_excerpt.json"),
+        d.join("f02.json"),
+    )
+    .unwrap();
+    replay_matches_run_filter(&copy, &["gyro", "quat", "dcm"]);
+    // No sample period (dt from `t`, irregular) and 150 rows without truth first: the gyro
+    // baseline's start is found by looking ahead.
+    let mut text = format!("# frame: ned\n{HEADER}\n");
+    let mut t = 0.0;
+    for i in 0..400 {
+        t += 0.01 + 0.002 * (i % 3) as f64;
+        let q = UnitQuaternion::from_axis_angle(Vector3::x_axis(), 0.3)
+            .unwrap()
+            .to_array();
+        let q = if i < 150 { [f64::NAN; 4] } else { q };
+        text += &row(t, [0.1, -0.2, 0.05], q, u8::from(i >= 150));
+        text += "\n";
+    }
+    let p = d.join("late_truth.csv");
+    write(&p, &text);
+    replay_matches_run_filter(&p, &["gyro", "quat"]);
+}
