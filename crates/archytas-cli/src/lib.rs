@@ -34,9 +34,11 @@ pub mod lines;
 pub mod log;
 pub mod metrics;
 pub mod output;
+pub mod params;
 pub mod replay;
 pub mod run;
 pub mod sidecar;
+pub mod tune;
 
 pub use output::write_atomic;
 use std::path::PathBuf;

@@ -1,7 +1,7 @@
 //! `archytas`: replay filters over IMU logs, evaluate them against ground truth, calibrate.
 //! Each subcommand lives in its own module of the library; this file only dispatches.
 
-use archytas_cli::{calibrate, eval, output, replay};
+use archytas_cli::{calibrate, eval, output, replay, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -9,7 +9,7 @@ use std::process::ExitCode;
 #[command(
     name = "archytas",
     version,
-    about = "Archytas AHRS host tool: replay, eval, calibrate"
+    about = "Archytas AHRS host tool: replay, eval, calibrate, tune"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -27,6 +27,9 @@ enum Command {
     /// Fit a calibration profile from a log (gyro bias from still parts, magnetometer hard/soft
     /// iron from the whole log, accelerometer from still faces) and print residuals and coverage.
     Calibrate(calibrate::CalibrateArgs),
+    /// Tune a filter's parameters over a grid with cross-validation by trial (leave-one-trial-out
+    /// by default): reports each trial's held-out score, the CV mean, and the training figure.
+    Tune(tune::TuneArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +39,7 @@ fn main() -> ExitCode {
         Command::Replay(a) => replay::command(a),
         Command::Eval(a) => eval::command(a),
         Command::Calibrate(a) => calibrate::command(a),
+        Command::Tune(a) => tune::command(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,7 +2,7 @@
 
 use crate::filters::{FilterContext, FilterSpec};
 use crate::log::Log;
-use archytas_math::{Frame, Quaternion, UnitQuaternion, Vector3};
+use archytas_math::{Estimator, Frame, Quaternion, UnitQuaternion, Vector3};
 use std::time::Instant;
 
 /// The result of one filter over one log.
@@ -24,15 +24,32 @@ pub fn run_filter(spec: &FilterSpec, log: &Log, frame: Frame, no_mag: bool) -> R
 /// [`run_filter`], with the estimates allocated fallibly: an error (naming the log) if they do
 /// not fit in memory.
 pub fn try_run_filter(spec: &FilterSpec, log: &Log, frame: Frame, no_mag: bool) -> Result<Run, String> {
-    let initial_ned = log.rows.iter().find_map(|r| r.truth).and_then(|q| {
-        let q = UnitQuaternion::try_new(Quaternion::new(q[0], q[1], q[2], q[3]))?;
-        Some(frame.attitude_to_ned(q))
-    });
-    let ctx = FilterContext {
-        sample_period: log.dt(0),
-        initial_ned,
-    };
-    let mut filter = (spec.build)(&ctx);
+    let mut filter = (spec.build)(&FilterContext::for_log(log, frame));
+    try_run_estimator(filter.as_mut(), log, frame, no_mag)
+}
+
+impl FilterContext {
+    /// What a filter may know of `log` before its first sample: its sample period and its
+    /// first ground-truth attitude (in NED), read in `frame`.
+    pub fn for_log(log: &Log, frame: Frame) -> Self {
+        let initial_ned = log.rows.iter().find_map(|r| r.truth).and_then(|q| {
+            let q = UnitQuaternion::try_new(Quaternion::new(q[0], q[1], q[2], q[3]))?;
+            Some(frame.attitude_to_ned(q))
+        });
+        FilterContext {
+            sample_period: log.dt(0),
+            initial_ned,
+        }
+    }
+}
+
+/// Runs an already built `filter` over every row of `log` (see [`try_run_filter`]).
+pub fn try_run_estimator(
+    filter: &mut dyn Estimator<f64>,
+    log: &Log,
+    frame: Frame,
+    no_mag: bool,
+) -> Result<Run, String> {
     let mut out: Vec<[f64; 4]> = Vec::new();
     out.try_reserve_exact(log.rows.len()).map_err(|_| {
         format!(
