@@ -39,13 +39,24 @@ const DCM_FIELDS: &[(&str, Setter<DcmParams<f64>>)] = fields!(DcmParams<f64>;
     bools corrected, align_on_start);
 
 fn time_constants(p: &mut DcmParams<f64>, f: impl FnOnce(&mut f64, &mut f64, &mut f64)) {
-    if let Gains::TimeConstants { tau_rp, tau_yaw, tau_bias } = &mut p.gains {
+    if let Gains::TimeConstants {
+        tau_rp,
+        tau_yaw,
+        tau_bias,
+    } = &mut p.gains
+    {
         f(tau_rp, tau_yaw, tau_bias);
     }
 }
 
 fn seed_gains(p: &mut DcmParams<f64>, f: impl FnOnce(&mut f64, &mut f64, &mut f64, &mut f64)) {
-    if let Gains::Seed { kp_rp, ki_rp, kp_y, ki_y } = &mut p.gains {
+    if let Gains::Seed {
+        kp_rp,
+        ki_rp,
+        kp_y,
+        ki_y,
+    } = &mut p.gains
+    {
         f(kp_rp, ki_rp, kp_y, ki_y);
     }
 }
@@ -172,7 +183,10 @@ mod tests {
 
     #[test]
     fn no_settings_is_the_registered_filter() {
-        let ctx = FilterContext { sample_period: 0.01, initial_ned: None };
+        let ctx = FilterContext {
+            sample_period: 0.01,
+            initial_ned: None,
+        };
         for t in TUNABLE {
             let spec = crate::filters::find(t.filter).expect("registered");
             let a = drive(&mut (spec.build)(&ctx));
@@ -183,8 +197,15 @@ mod tests {
 
     #[test]
     fn a_setting_changes_the_filter_and_bad_ones_are_refused() {
-        let ctx = FilterContext { sample_period: 0.01, initial_ned: None };
-        for (filter, name, value) in [("quat", "tau_acc", 0.3), ("dcm", "tau_rp", 0.2), ("dcm-seed", "kp_rp", 0.5)] {
+        let ctx = FilterContext {
+            sample_period: 0.01,
+            initial_ned: None,
+        };
+        for (filter, name, value) in [
+            ("quat", "tau_acc", 0.3),
+            ("dcm", "tau_rp", 0.2),
+            ("dcm-seed", "kp_rp", 0.5),
+        ] {
             let t = find(filter).unwrap();
             let a = drive(&mut t.build(&ctx, &[]).unwrap());
             let b = drive(&mut t.build(&ctx, &[(name.into(), value)]).unwrap());
@@ -192,7 +213,10 @@ mod tests {
         }
         let q = find("quat").unwrap();
         let e = q.build(&ctx, &[("tau_nope".into(), 1.0)]).err().unwrap();
-        assert!(e.starts_with("filter `quat` has no parameter `tau_nope` (known: tau_acc, tau_mag,"), "{e}");
+        assert!(
+            e.starts_with("filter `quat` has no parameter `tau_nope` (known: tau_acc, tau_mag,"),
+            "{e}"
+        );
         assert!(q.build(&ctx, &[("tau_acc".into(), f64::NAN)]).is_err());
         assert!(find("gyro").is_none());
     }

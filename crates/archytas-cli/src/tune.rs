@@ -118,7 +118,10 @@ pub fn parse_range(s: &str) -> Result<ParamRange, String> {
     } else {
         spec.split(',').map(num).collect::<Result<Vec<_>, _>>()?
     };
-    Ok(ParamRange { name: name.to_string(), values })
+    Ok(ParamRange {
+        name: name.to_string(),
+        values,
+    })
 }
 
 /// The grid: every combination of the ranges' values (the last range varies fastest).
@@ -216,7 +219,11 @@ pub fn cross_validate(scores: &[Vec<f64>], folds: &[Vec<usize>]) -> CrossValidat
             held_out[t] = scores[chosen][t];
             held_out_point[t] = chosen;
         }
-        out_folds.push(Fold { validation: fold.clone(), chosen, train_score });
+        out_folds.push(Fold {
+            validation: fold.clone(),
+            chosen,
+            train_score,
+        });
     }
     let (all_best, _) = best(scores, &all);
     CrossValidation {
@@ -237,30 +244,48 @@ fn pick(m: &Metrics, metric: &str) -> f64 {
 }
 
 fn describe(point: &[(String, f64)]) -> String {
-    point.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(" ")
+    point
+        .iter()
+        .map(|(n, v)| format!("{n}={v}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The subcommand: the report on stdout, or the message for exit code 2 and nothing printed.
 pub fn command(a: &TuneArgs) -> Result<(), String> {
     let tunable: &Tunable = params::find(&a.filter).ok_or_else(|| {
         let names: Vec<_> = params::TUNABLE.iter().map(|t| t.filter).collect();
-        format!("filter `{}` has no named parameters to tune (tunable: {})", a.filter, names.join(", "))
+        format!(
+            "filter `{}` has no named parameters to tune (tunable: {})",
+            a.filter,
+            names.join(", ")
+        )
     })?;
-    let size = a.params.iter().try_fold(1usize, |acc, r| acc.checked_mul(r.values.len()));
+    let size = a
+        .params
+        .iter()
+        .try_fold(1usize, |acc, r| acc.checked_mul(r.values.len()));
     if size.is_none_or(|n| n > MAX_GRID) {
         return Err(format!("the grid has more than {MAX_GRID} points: use fewer steps"));
     }
     let points = grid(&a.params);
     let ctx0 = FilterContext::default();
     tunable.build(&ctx0, &points[0])?; // names and values checked before any log is read
-    let inputs = if a.logs.is_empty() { vec![crate::fixtures_dir()] } else { a.logs.clone() };
+    let inputs = if a.logs.is_empty() {
+        vec![crate::fixtures_dir()]
+    } else {
+        a.logs.clone()
+    };
     let mut logs: Vec<(Log, Frame)> = log::read_logs(&inputs)
         .map_err(|e| e.to_string())?
         .into_iter()
         .map(|l| {
             let f = l.frame_or(a.frame).map_err(|e| e.to_string())?;
             if crate::eval::scored_rows(&l) == 0 {
-                return Err(format!("{}: no scored samples (no row has moving = 1 and a ground-truth quaternion): nothing to tune on", l.path.display()));
+                return Err(format!(
+                    "{}: no scored samples (no row has moving = 1 and a ground-truth quaternion): nothing to tune on",
+                    l.path.display()
+                ));
             }
             Ok((l, f))
         })
@@ -269,7 +294,10 @@ pub fn command(a: &TuneArgs) -> Result<(), String> {
     if logs.len() < 2 {
         return Err("cross-validation needs at least two logs (trials)".into());
     }
-    let metric = a.metric.clone().unwrap_or_else(|| if a.no_mag { "inclination" } else { "total" }.into());
+    let metric = a
+        .metric
+        .clone()
+        .unwrap_or_else(|| if a.no_mag { "inclination" } else { "total" }.into());
     let folds = folds(logs.len(), a.folds.unwrap_or(0));
     let jobs: Vec<(usize, usize)> = (0..=points.len())
         .flat_map(|g| (0..logs.len()).map(move |t| (g, t)))
@@ -294,8 +322,23 @@ pub fn command(a: &TuneArgs) -> Result<(), String> {
         .collect();
     let defaults: Vec<f64> = (0..n).map(|t| pick(&results[points.len() * n + t], &metric)).collect();
     let cv = cross_validate(&scores, &folds);
-    let report = Report { a, metric: &metric, logs: &logs, points: &points, cv: &cv, defaults: &defaults, folds: folds.len() };
-    print!("{}", if a.format == "json" { report.json() } else { report.table() });
+    let report = Report {
+        a,
+        metric: &metric,
+        logs: &logs,
+        points: &points,
+        cv: &cv,
+        defaults: &defaults,
+        folds: folds.len(),
+    };
+    print!(
+        "{}",
+        if a.format == "json" {
+            report.json()
+        } else {
+            report.table()
+        }
+    );
     Ok(())
 }
 
@@ -379,7 +422,10 @@ impl Report<'_> {
         let cv = self.cv;
         let point = |g: usize| {
             serde_json::Value::Object(
-                self.points[g].iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect(),
+                self.points[g]
+                    .iter()
+                    .map(|(n, v)| (n.clone(), serde_json::json!(v)))
+                    .collect(),
             )
         };
         let trials: Vec<_> = self
@@ -431,12 +477,25 @@ mod tests {
     #[test]
     fn ranges_parse_and_refuse() {
         let r = parse_range("tau_mag=5..25:5").unwrap();
-        assert_eq!((r.name.as_str(), r.values), ("tau_mag", vec![5.0, 10.0, 15.0, 20.0, 25.0]));
+        assert_eq!(
+            (r.name.as_str(), r.values),
+            ("tau_mag", vec![5.0, 10.0, 15.0, 20.0, 25.0])
+        );
         let r = parse_range("k=1..100:3:log").unwrap();
         assert!((r.values[1] - 10.0).abs() < 1e-12 && r.values[2] == 100.0);
         assert_eq!(parse_range("x=1,2.5,-3").unwrap().values, vec![1.0, 2.5, -3.0]);
         assert_eq!(parse_range("x=2..2:1").unwrap().values, vec![2.0]);
-        for bad in ["x", "=1,2", "x=1..2:0", "x=1..3:1", "x=a..2", "x=1..inf:3", "x=0..2:3:log", "x=1..2:3:lin", "x=1..2:1e9"] {
+        for bad in [
+            "x",
+            "=1,2",
+            "x=1..2:0",
+            "x=1..3:1",
+            "x=a..2",
+            "x=1..inf:3",
+            "x=0..2:3:log",
+            "x=1..2:3:lin",
+            "x=1..2:1e9",
+        ] {
             assert!(parse_range(bad).is_err(), "{bad}");
         }
     }
@@ -462,7 +521,9 @@ mod tests {
     #[test]
     fn leave_one_out_on_a_known_problem() {
         let opt = [2.0, 4.0, 6.0, 8.0];
-        let scores: Vec<Vec<f64>> = (0..11).map(|g| opt.iter().map(|o| (g as f64 - o).powi(2)).collect()).collect();
+        let scores: Vec<Vec<f64>> = (0..11)
+            .map(|g| opt.iter().map(|o| (g as f64 - o).powi(2)).collect())
+            .collect();
         let cv = cross_validate(&scores, &folds(4, 0));
         // Without trial 0 the others' optima average 6 → point 6, scored (6 − 2)² = 16 on trial 0.
         // Without 1: mean of 2, 6, 8 = 5.33 → point 5, (5 − 4)² = 1. Without 2: 4.67 → 5, 1.
