@@ -23,6 +23,19 @@ pub struct EvalArgs {
     /// Reference frame of the logs' ground truth, overriding their metadata.
     #[arg(long, value_parser = crate::parse_frame_arg)]
     pub frame: Option<Frame>,
+    /// Set a parameter of the filter, `NAME=VALUE` (repeatable; needs exactly one `--filter`
+    /// with named parameters: see `archytas tune`). Default: the filter's defaults.
+    #[arg(long = "param", value_parser = parse_setting)]
+    pub params: Vec<(String, f64)>,
+}
+
+/// Parses `NAME=VALUE`.
+fn parse_setting(s: &str) -> Result<(String, f64), String> {
+    let r = crate::tune::parse_range(s)?;
+    match r.values.as_slice() {
+        [v] => Ok((r.name, *v)),
+        _ => Err(format!("`{s}`: expected NAME=VALUE (one value)")),
+    }
 }
 
 /// The number of rows of `log` the metrics score (moving, with ground truth).
@@ -41,6 +54,16 @@ pub fn command(a: &EvalArgs) -> Result<(), String> {
         filters::FILTERS.iter().collect()
     } else {
         a.filters.iter().map(|n| lookup(n)).collect::<Result<_, _>>()?
+    };
+    let tunable = match (a.params.is_empty(), specs.as_slice()) {
+        (true, _) => None,
+        (false, [spec]) => {
+            let t = crate::params::find(spec.name)
+                .ok_or_else(|| format!("filter `{}` has no named parameters (--param)", spec.name))?;
+            t.build(&crate::filters::FilterContext::default(), &a.params)?;
+            Some(t)
+        }
+        (false, _) => return Err("--param needs exactly one --filter".into()),
     };
     let logs: Vec<(Log, Frame)> = log::read_logs(&inputs)
         .map_err(|e| e.to_string())?
@@ -63,7 +86,13 @@ pub fn command(a: &EvalArgs) -> Result<(), String> {
         .par_iter()
         .map(|&(s, l)| {
             let (log, frame) = &logs[l];
-            let r = run::try_run_filter(specs[s], log, *frame, a.no_mag)?;
+            let r = match tunable {
+                Some(t) => {
+                    let mut f = t.build(&crate::filters::FilterContext::for_log(log, *frame), &a.params)?;
+                    run::try_run_estimator(f.as_mut(), log, *frame, a.no_mag)?
+                }
+                None => run::try_run_filter(specs[s], log, *frame, a.no_mag)?,
+            };
             Ok((metrics::evaluate(log, &r.estimates), r.updates_per_second))
         })
         .collect::<Result<_, String>>()?;

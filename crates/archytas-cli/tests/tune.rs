@@ -132,3 +132,33 @@ fn bad_requests_exit_2_with_a_message() {
     assert_eq!(code, 2);
     assert!(err.contains("at least two logs"), "{err}");
 }
+
+#[test]
+fn eval_param_sets_a_parameter() {
+    // The default tau_mag (15 s) given explicitly is the default filter; 4 s differs.
+    let totals = |extra: &[&str]| -> Vec<String> {
+        let mut args = vec!["eval", "--filter", "quat"];
+        args.extend_from_slice(extra);
+        let (code, out, err) = run(&args);
+        assert_eq!(code, 0, "{err}");
+        out.lines()
+            .filter(|l| l.starts_with("broad_"))
+            .map(|l| l.split_whitespace().nth(3).unwrap().to_string())
+            .collect()
+    };
+    let defaults = totals(&[]);
+    assert_eq!(totals(&["--param", "tau_mag=15"]), defaults);
+    assert_ne!(totals(&["--param", "tau_mag=4"]), defaults);
+    for (args, msg) in [
+        (
+            vec!["eval", "--filter", "gyro", "--param", "x=1"],
+            "has no named parameters",
+        ),
+        (vec!["eval", "--param", "tau_mag=4"], "exactly one --filter"),
+        (vec!["eval", "--filter", "quat", "--param", "tau_mag=1,2"], "one value"),
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(msg), "{args:?}: {err}");
+    }
+}
