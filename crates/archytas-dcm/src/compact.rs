@@ -14,10 +14,12 @@
 //! away); this one is ~3.9 KB with the Euler angles. The crate's tests check it against `Dcm` sample
 //! by sample.
 //!
-//! Differences from `Dcm::seed()`, both on input the seed could not produce: `Normalize` has no
-//! Gram–Schmidt repair after a huge step, and a non-finite result resets the attitude (level,
-//! north, integrator cleared, [`UpdateFlags::STATE_RECOVERED`]) instead of restoring the
-//! previous matrix (a copy that would cost 36 bytes of an ATmega's stack).
+//! `Normalize` is [`Matrix3::renormalize_repaired`], the one `Dcm` uses (the seed's step, then a
+//! Gram–Schmidt repair after a step far larger than the seed's), so `‖RᵀR − I‖ ≤ 1e-5` after
+//! every step. One difference from `Dcm::seed()`, on input the seed could not produce: a
+//! non-finite result resets the attitude (level, north, integrator cleared,
+//! [`UpdateFlags::STATE_RECOVERED`]) instead of restoring the previous matrix (a copy that would
+//! cost 36 bytes of an ATmega's stack).
 
 use crate::{SEED_G, SEED_GRAVITY_COUNTS};
 use archytas_math::{Estimator, EulerAngles, Matrix3, Real, UnitQuaternion, UpdateFlags, Vector3};
@@ -212,7 +214,7 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
 
     /// `Matrix_update` then `Normalize` (seed §5): each row `rᵢ ← rᵢ + rᵢ × ((gyro + Ω_I + Ω_P)·dt)`,
     /// then the rows' orthogonality error shared half and half, row 2 = row 0 × row 1, and each
-    /// row scaled by `(3 − |r|²)/2`.
+    /// row scaled by `(3 − |r|²)/2` ([`Matrix3::renormalize_repaired`], repaired when needed).
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn propagate(&mut self, gyro: &V<T>, dt: T) -> UpdateFlags {
         let mut v = *gyro;
@@ -223,23 +225,17 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
             let c = cross(row, &v);
             add(row, &c);
         }
-        let err = -dot(&self.r[0], &self.r[1]) * T::HALF;
-        let r0 = self.r[0];
-        let [row0, row1, row2] = &mut self.r;
-        axpy(row0, err, row1);
-        axpy(row1, err, &r0);
-        *row2 = cross(row0, row1);
-        let mut ok = true;
-        for row in self.r.iter_mut() {
-            let k = T::HALF * (T::lit(3.0) - dot(row, row));
-            scale(row, k);
-            ok &= finite(row);
-        }
-        if ok {
-            UpdateFlags::NONE
-        } else {
-            self.reset_state();
-            UpdateFlags::STATE_RECOVERED
+        // `Normalize` with its repair after a step far larger than the seed's: the one
+        // implementation `Dcm` uses too (out of line on AVR).
+        match (Matrix3 { m: self.r }).renormalize_repaired() {
+            Some(r) => {
+                self.r = r.m;
+                UpdateFlags::NONE
+            }
+            None => {
+                self.reset_state();
+                UpdateFlags::STATE_RECOVERED
+            }
         }
     }
 

@@ -800,6 +800,13 @@ impl<T: Real> Dcm<T> {
         (dcm, accel)
     }
 
+    /// The accelerometer weight `clamp(1 − |1 − |a|/g| / band, 0, 1)` of an internal vector `a`.
+    #[inline]
+    fn weight(&self, a: Vector3<T>) -> T {
+        let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
+        (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE)
+    }
+
     /// Whether the step just propagated may skip `Normalize` (second order only): a
     /// second-order step below 0.01 rad is orthonormal to |ω dt|⁴/4 < 3e-9, so every other such
     /// step skips it (if the matrix is finite).
@@ -808,37 +815,14 @@ impl<T: Real> Dcm<T> {
         self.params.integration == Integration::SecondOrder && !self.skipped_normalize && self.last_step2 < T::lit(1e-4)
     }
 
-    /// The seed's `Normalize`, followed by a Gram–Schmidt repair when the first-order
-    /// correction cannot reach orthonormality to ~1e-5 (a step far larger than the seed's),
-    /// and by keeping the previous DCM if the result is not finite. Reads rows 0 and 1 of
-    /// `dcm` only.
+    /// The seed's `Normalize` with its repair ([`Matrix3::renormalize_repaired`], the one
+    /// shared with [`SeedDcm`]), keeping the previous DCM if the result is not finite. Reads
+    /// rows 0 and 1 of `dcm` only.
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn normalize(&self, dcm: &Matrix3<T>) -> (Matrix3<T>, UpdateFlags) {
-        let r0 = dcm.row(0);
-        let r1 = dcm.row(1);
-        let dot = r0.dot(r1);
-        let err = -dot * T::HALF;
-        let t0 = r1 * err + r0;
-        let t1 = r0 * err + r1;
-        let t2 = t0.cross(t1);
-        let three = T::lit(3.0);
-        let (n0, n1, n2) = (t0.dot(t0), t1.dot(t1), t2.dot(t2));
-        let normalized = Matrix3::from_rows(
-            t0 * (T::HALF * (three - n0)),
-            t1 * (T::HALF * (three - n1)),
-            t2 * (T::HALF * (three - n2)),
-        );
-        // After the step, |tᵢ·tᵢ − 1| = ε leaves ≈ ¾ε²: repair when that could exceed ~7e-6.
-        let tol = T::lit(3e-3);
-        let small = |n: T| (n - T::ONE).abs() <= tol;
-        if !(small(n0) && small(n1) && small(n2) && dot.abs() <= tol) {
-            // Gram–Schmidt twice: one pass on nearly parallel rows leaves ~eps/sin(angle).
-            match normalized.orthonormalize().and_then(|r| r.orthonormalize()) {
-                Some(r) => (r, UpdateFlags::NONE),
-                None => (self.dcm, UpdateFlags::STATE_RECOVERED),
-            }
-        } else {
-            (normalized, UpdateFlags::NONE)
+        match dcm.renormalize_repaired() {
+            Some(r) => (r, UpdateFlags::NONE),
+            None => (self.dcm, UpdateFlags::STATE_RECOVERED),
         }
     }
 
@@ -874,34 +858,36 @@ impl<T: Real> Dcm<T> {
         let mut omega_p = Vector3::zeros();
         match accel {
             Some(a) => {
-                let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
-                let w = (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
-                let e = if self.k.inv_tau_lp > T::ZERO {
-                    let (r0, r1) = (dcm.row(0), dcm.row(1));
-                    let (an, ae) = (r0.dot(a), r1.dot(a));
-                    let (ln, le) = match self.accel_earth {
-                        Some((pn, pe)) => {
-                            // The start-up / recovery boost speeds the low-pass up as well.
-                            let k = if boosted { sk.lp_boosted } else { sk.lp };
-                            (pn + (an - pn) * k, pe + (ae - pe) * k)
-                        }
-                        None => (an, ae),
-                    };
-                    self.accel_earth = Some((ln, le));
-                    r0 * le - r1 * ln
-                } else {
-                    a.cross(row2)
-                };
-                self.error_rp = e;
-                let e = e.clamp_components(self.k.max_tilt);
+                let w = self.weight(a);
                 self.accel_weight = w;
                 if w > T::ZERO {
+                    // Only a sample with a weight feeds the low-pass: one not trusted as gravity
+                    // (weight 0, e.g. a finite spike) must not reach any state.
+                    let e = if self.k.inv_tau_lp > T::ZERO {
+                        let (r0, r1) = (dcm.row(0), dcm.row(1));
+                        let (an, ae) = (r0.dot(a), r1.dot(a));
+                        let (ln, le) = match self.accel_earth {
+                            Some((pn, pe)) => {
+                                // The start-up / recovery boost speeds the low-pass up as well.
+                                let k = if boosted { sk.lp_boosted } else { sk.lp };
+                                (pn + (an - pn) * k, pe + (ae - pe) * k)
+                            }
+                            None => (an, ae),
+                        };
+                        self.accel_earth = Some((ln, le));
+                        r0 * le - r1 * ln
+                    } else {
+                        a.cross(row2)
+                    };
+                    self.error_rp = e;
+                    let e = e.clamp_components(self.k.max_tilt);
                     omega_p = e * (kp_rp * w);
                     if integrate {
                         let ei = e.clamp_components(self.k.max_int);
                         self.omega_i += ei * (ki_rp * w);
                     }
                 } else {
+                    self.error_rp = Vector3::zeros();
                     flags.insert(UpdateFlags::ACCEL_IGNORED);
                 }
             }
@@ -990,7 +976,8 @@ impl<T: Real> Dcm<T> {
             flags.insert(UpdateFlags::ACCEL_REJECTED);
         }
         if self.params.align_on_start && !self.aligned {
-            if let Some(a) = accel {
+            // Only from a sample the drift correction would trust (weight > 0), not a spike.
+            if let Some(a) = accel.filter(|a| self.weight(*a) > T::ZERO) {
                 self.align(a, mag.filter(|m| usable(*m)));
             }
         }
@@ -1010,6 +997,11 @@ impl<T: Real> Dcm<T> {
                     self.dcm = dcm;
                 } else {
                     let (n, f) = self.normalize(&dcm);
+                    if !f.is_empty() {
+                        // The previous DCM is kept; restart the low-pass from the next sample so
+                        // that nothing carried over can blow the next step up again.
+                        self.accel_earth = None;
+                    }
                     flags.insert(f);
                     self.dcm = n;
                 }

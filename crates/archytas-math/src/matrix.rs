@@ -161,6 +161,41 @@ impl<T: Real> Matrix3<T> {
         Self::from_rows(f(t0), f(t1), f(t2))
     }
 
+    /// The seed's `Normalize` with a repair: the one renormalisation every DCM filter uses
+    /// (`archytas-dcm`'s `Dcm` and its compact `SeedDcm`). Reads rows 0 and 1 only (row 2 is
+    /// rebuilt as `row₀ × row₁`).
+    ///
+    /// First the seed's first-order step ([`Matrix3::renormalize_seed`], seed §5, same operation
+    /// order). That step leaves an error ≈ ¾ε² when `|tᵢ·tᵢ − 1|` and `|r₀·r₁|` are ε, so when
+    /// any of them exceeds 3e-3 (a residual that could exceed ~7e-6: a step far larger than the
+    /// seed's) the result is repaired by Gram–Schmidt twice ([`Matrix3::orthonormalize`]; one
+    /// pass on nearly parallel rows leaves ~ε/sin(angle)). Afterwards `‖RᵀR − I‖ ≤ 1e-5` for any
+    /// input (checked by the filters' property tests). `None` if the rows are not finite or are
+    /// parallel (the caller keeps or resets its previous matrix and says so).
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    pub fn renormalize_repaired(&self) -> Option<Self> {
+        let (r0, r1) = (self.row(0), self.row(1));
+        let dot = r0.dot(r1);
+        let err = -dot * T::HALF;
+        let t0 = r1 * err + r0;
+        let t1 = r0 * err + r1;
+        let t2 = t0.cross(t1);
+        let three = T::lit(3.0);
+        let (n0, n1, n2) = (t0.dot(t0), t1.dot(t1), t2.dot(t2));
+        let normalized = Self::from_rows(
+            t0 * (T::HALF * (three - n0)),
+            t1 * (T::HALF * (three - n1)),
+            t2 * (T::HALF * (three - n2)),
+        );
+        let tol = T::lit(3e-3);
+        let small = |n: T| (n - T::ONE).abs() <= tol;
+        if small(n0) && small(n1) && small(n2) && dot.abs() <= tol {
+            Some(normalized)
+        } else {
+            normalized.orthonormalize().and_then(|r| r.orthonormalize())
+        }
+    }
+
     /// The nearest rotation by Gram–Schmidt on rows 0 and 1 (exact unit lengths), or `None`
     /// when the rows are not finite or are parallel. Use it to repair a matrix that the seed's
     /// first-order renormalisation cannot.
