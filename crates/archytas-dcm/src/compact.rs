@@ -8,7 +8,11 @@
 //! gyro's full scale) that the seed preset leaves off. The gains are compile-time constants:
 //! [`SeedDcm`] has the seed's (in its units: accelerometer counts at 256 per g, integral gain
 //! per step), [`TunedGainsDcm`] the time constants τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s (accelerometer
-//! in g, integral gain per second) with the rest of the seed's structure.
+//! in g, integral gain per second) and the second-order propagation of `Dcm`'s
+//! `Integration::SecondOrder` (`rᵢ + cᵢ + ½ cᵢ × v`, 18 multiplications more), with the rest of
+//! the seed's structure. (With the seed's first-order step a 3 rad/s spin at 100 Hz is turned
+//! ~0.75 % short about an axis that moves with the attitude, which the integrator cannot learn:
+//! 4.6° of steady error against 1.3° now; `tests/adversarial.rs`.)
 //!
 //! On the ATmega168 the full filter does not fit (~14 KB of code: its options cannot be folded
 //! away); this one is ~3.9 KB with the Euler angles. The crate's tests check it against `Dcm` sample
@@ -38,8 +42,9 @@ pub struct SeedDcm<T: Real = f32, const TIME_CONSTANTS: bool = false> {
     has_heading: bool,
 }
 
-/// [`SeedDcm`] with gains from time constants (τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s), as
-/// `Dcm::new` with `Gains::TimeConstants` of those values and otherwise `DcmParams::seed()`.
+/// [`SeedDcm`] with gains from time constants (τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s) and
+/// second-order propagation, as `Dcm::new` with `Gains::TimeConstants` of those values,
+/// `Integration::SecondOrder` and otherwise `DcmParams::seed()`.
 pub type TunedGainsDcm<T = f32> = SeedDcm<T, true>;
 
 /// Largest accepted time step, s (as `DcmParams::seed`).
@@ -223,6 +228,13 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         scale(&mut v, dt);
         for row in self.r.iter_mut() {
             let c = cross(row, &v);
+            if TIME_CONSTANTS {
+                // Second order, `rᵢ + cᵢ + ½ cᵢ × v` (as `Dcm`'s `Integration::SecondOrder`):
+                // the seed's first-order step turns a 3 rad/s spin at 100 Hz ~0.75 % short
+                // about an axis that moves with the attitude, which no integrator can learn.
+                let d = cross(&c, &v);
+                axpy(row, T::HALF, &d);
+            }
             add(row, &c);
         }
         // `Normalize` with its repair after a step far larger than the seed's: the one

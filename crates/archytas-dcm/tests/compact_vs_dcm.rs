@@ -1,7 +1,7 @@
 //! The compact `SeedDcm` (the firmware's filter) computes what `Dcm::seed()` computes, sample by
 //! sample.
 
-use archytas_dcm::{Dcm, DcmParams, Gains};
+use archytas_dcm::{Dcm, DcmParams, Gains, Integration};
 use archytas_dcm::{SeedDcm, TunedGainsDcm};
 use archytas_math::{Estimator, Vector3};
 
@@ -80,6 +80,9 @@ fn tuned_gains_match_archytas_dcm_with_the_same_gains() {
             tau_yaw: 5.0,
             tau_bias: 20.0,
         },
+        // TunedGainsDcm propagates to second order (Dcm's also skips every other `Normalize`
+        // of a small step: equal to rounding).
+        integration: Integration::SecondOrder,
         ..DcmParams::seed()
     };
     compare(TunedGainsDcm::tuned_gains(), Dcm::new(p));

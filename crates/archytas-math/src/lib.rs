@@ -17,7 +17,8 @@
 //! Conventions (see `docs/conventions.md`): earth frame NED, body frame FRD, radians, SI units.
 //!
 //! Features: `nalgebra` (`From` conversions), `serde`, `proptest` (strategies in the
-//! `strategies` module, for downstream property tests).
+//! `strategies` module, and the filters' reliability campaign in the `testing` module, for
+//! downstream property tests).
 
 #![no_std]
 #![deny(missing_docs)]
@@ -38,6 +39,8 @@ mod quaternion;
 mod real;
 #[cfg(feature = "proptest")]
 pub mod strategies;
+#[cfg(feature = "proptest")]
+pub mod testing;
 mod vector;
 
 pub use compass::{tilt_compensated_heading, wrap_pi, wrap_two_pi};
