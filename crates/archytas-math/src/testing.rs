@@ -280,7 +280,11 @@ pub fn burst_campaign<T: Real, E: Estimator<T>>(
                 (true, _) => Some(hostile_vector(&mut rng, mag, 50.0)),
                 (false, _) => Some(m),
             };
-            let dt_s = if what & 8 != 0 { hostile_dt(&mut rng) } else { T::lit(dt) };
+            let dt_s = if what & 8 != 0 {
+                hostile_dt(&mut rng)
+            } else {
+                T::lit(dt)
+            };
             f.update(gyro, acc_s, mag_s, dt_s);
             rep.samples += 1;
             rep.hostile += 1;

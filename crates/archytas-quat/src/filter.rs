@@ -104,6 +104,10 @@ pub struct State<T> {
     pub mag_fresh: bool,
     /// Time (s) since the last heading correction.
     pub mag_period: T,
+    /// Roll and pitch aligned from a first accelerometer sample.
+    aligned: bool,
+    /// Heading aligned from a first magnetometer sample.
+    yaw_aligned: bool,
     // Block accumulators.
     blk_n: u32,
     blk_time: T,
@@ -149,6 +153,8 @@ impl<T: Real> State<T> {
             mag_q: UnitQuaternion::identity(),
             mag_fresh: false,
             mag_period: T::ZERO,
+            aligned: false,
+            yaw_aligned: false,
             blk_n: 0,
             blk_time: T::ZERO,
             gyro_n: 0,
@@ -527,8 +533,11 @@ impl<T: Real> QuatAhrs<T> {
     pub fn update_acc(&mut self, acc: Vector3<T>) -> UpdateFlags {
         // One squared norm, no square root: NaN fails both comparisons.
         let n2 = acc.norm_squared();
-        if !(n2 > T::EPSILON * T::EPSILON && n2 <= self.coeffs.acc_max_sq) {
+        if !(n2 > T::EPSILON * T::EPSILON && n2 < self.coeffs.acc_max_sq) {
             return UpdateFlags::ACCEL_REJECTED;
+        }
+        if !self.state.aligned {
+            self.align_tilt(acc, n2);
         }
         let q = self.attitude();
         let s = &mut self.state;
@@ -547,12 +556,51 @@ impl<T: Real> QuatAhrs<T> {
         if !usable_field(mag) {
             return UpdateFlags::MAG_REJECTED;
         }
+        if self.state.aligned && !self.state.yaw_aligned && self.state.mag.count == 0 {
+            self.align_heading(mag);
+        }
         // Only a copy here; normalisation and rotation run once per correction block.
         self.state.mag_q = self.attitude();
         let s = &mut self.state;
         s.mag_body = mag;
         s.mag_fresh = true;
         UpdateFlags::NONE
+    }
+
+    /// Initial alignment, roll and pitch, from the first valid accelerometer sample (squared
+    /// norm `n2`): the shortest rotation taking the measured "up" to NED up, `(0, 0, −1)`. The
+    /// first correction block then starts from it (the first output is aligned, not the
+    /// identity).
+    fn align_tilt(&mut self, acc: Vector3<T>, n2: T) {
+        let a = acc * (T::ONE / n2.sqrt());
+        let w = T::ONE - a.z;
+        let dq = if w > T::lit(1e-6) {
+            Quaternion::new(w, -a.y, a.x, T::ZERO)
+        } else {
+            Quaternion::new(T::ZERO, T::ONE, T::ZERO, T::ZERO)
+        };
+        if let Some(q) = UnitQuaternion::try_new(dq) {
+            self.state.q = q.quaternion();
+            self.state.aligned = true;
+        }
+    }
+
+    /// Initial heading from the first magnetometer sample after the tilt alignment: the turn
+    /// about NED down that points the horizontal field north (applied to `q_head` too, as a
+    /// heading correction).
+    fn align_heading(&mut self, mag: Vector3<T>) {
+        let m = self.attitude().rotate(mag);
+        if !(m.x != T::ZERO || m.y != T::ZERO) || !(m.x * m.x + m.y * m.y).is_finite() {
+            return;
+        }
+        let d = heading_turn(-m.y.atan2(m.x));
+        let (Some(t), Some(q)) = (UnitQuaternion::try_new(d), UnitQuaternion::try_new(self.state.q)) else {
+            return;
+        };
+        let s = &mut self.state;
+        s.q = (t * q).quaternion();
+        s.q_head = t * s.q_head;
+        s.yaw_aligned = true;
     }
 
     /// Runs the slow path on the accumulated block, if any.

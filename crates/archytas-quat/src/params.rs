@@ -35,7 +35,10 @@ pub struct Params<T> {
     pub max_dt: T,
     /// Gyro range (rad/s): readings at or beyond it are clamped and flagged `GYRO_SATURATED`.
     pub gyro_range: T,
-    /// Accelerometer readings with a component above this (m/s²) are rejected as absurd.
+    /// Accelerometer readings with a norm at or above this (m/s²) are rejected as absurd.
+    /// Default 16 g (156.9 m/s²), the largest full scale of common MEMS accelerometers
+    /// (LSM303 ±16 g): a reading beyond it cannot come from the sensor. (A single sample
+    /// enters a block mean, so a spike of 1e4 m/s² used to tilt the estimate by 78.7°.)
     pub acc_max: T,
     /// Start-up: for this long (s) the accelerometer low-pass is a running mean and the heading
     /// gain is at least `1/N` (N-th magnetometer sample), for a fast initial alignment.
@@ -110,7 +113,7 @@ impl<T: Real> Default for Params<T> {
             bias_period: T::lit(0.2),
             max_dt: T::lit(1.0),
             gyro_range: T::lit(35.0),
-            acc_max: T::lit(1.0e4),
+            acc_max: T::lit(16.0 * 9.806_65),
             startup_time: T::lit(3.0),
             rest_bias: true,
             motion_bias: true,
