@@ -120,6 +120,10 @@ fn euler_angles_are_the_seeds_formulas_and_finite_at_gimbal_lock() {
     assert!((e.pitch - (-r[2][0]).clamp(-1.0, 1.0).asin()).abs() < 1e-6, "{e:?}");
     assert!((e.pitch.to_degrees() - 90.0).abs() < 1.0, "{e:?}");
     assert!(e.roll.is_finite() && e.yaw.is_finite(), "{e:?}");
+    // Yaw too: a pure pitch-up from level, heading north, leaves ψ − φ = 0 (the only angle
+    // defined at the lock).
+    let d = archytas_math::wrap_pi(e.yaw - e.roll);
+    assert!(d.to_degrees().abs() < 1.0, "{e:?}");
     // Away from the lock the seed's formulas are exactly what `EulerAngles` computes.
     let mut f = SeedDcm::<f32>::seed();
     f.update(Vector3::new(0.3, -0.2, 0.5), Vector3::new(0.0, 0.0, -9.81), None, 0.5);

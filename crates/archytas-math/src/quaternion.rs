@@ -457,6 +457,21 @@ mod tests {
     }
 
     #[test]
+    fn epsilon_term_of_eq_3_27_by_hand_for_a_non_unit_quaternion() {
+        // q = (1, 2, 0, 0), |q|² = 5, ε = −4; ω = (1, 0, 0): Ω q = (−2, 1, 0, 0), so
+        // q̇ = ½ Ω q + ε q = (−1, ½, 0, 0) + (−4, −8, 0, 0) = (−5, −7.5, 0, 0).
+        let d = Quaternion::new(1.0_f64, 2.0, 0.0, 0.0).derivative_seed(Vector3::new(1.0, 0.0, 0.0));
+        assert_eq!(d, Quaternion::new(-5.0, -7.5, 0.0, 0.0));
+        // q = (½, 0, 0, 0), |q|² = ¼, ε = ¾; ω = (0, 0, 2): Ω q = (0, 0, 0, 1), so
+        // q̇ = (0, 0, 0, ½) + (⅜, 0, 0, 0).
+        let d = Quaternion::new(0.5_f64, 0.0, 0.0, 0.0).derivative_seed(Vector3::new(0.0, 0.0, 2.0));
+        assert_eq!(d, Quaternion::new(0.375, 0.0, 0.0, 0.5));
+        // One step of eq. 3.26 from it: q + dt·q̇.
+        let q = Quaternion::new(0.5_f64, 0.0, 0.0, 0.0).integrate_seed(Vector3::new(0.0, 0.0, 2.0), 0.1);
+        assert!((q - Quaternion::new(0.5375, 0.0, 0.0, 0.05)).norm() < 1e-15);
+    }
+
+    #[test]
     fn rotate_quarter_turn_about_down_maps_north_to_east() {
         let q = UnitQuaternion::from_axis_angle(Vector3::z_axis(), FRAC_PI_2).unwrap();
         assert!((q.quaternion().w - FRAC_1_SQRT_2).abs() < 1e-15);

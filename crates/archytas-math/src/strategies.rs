@@ -49,6 +49,24 @@ pub fn euler_angles_away_from_gimbal_lock<T: Real>(margin: f64) -> impl Strategy
     (-pi..pi, -p..p, -pi..pi).prop_map(|(r, p, y)| EulerAngles::new(T::lit(r), T::lit(p), T::lit(y)))
 }
 
+/// ZYX Euler angles with |pitch| in `[lo_deg, hi_deg]` (degrees; either sign, equally often),
+/// roll and yaw in (−π, π). With `(89.7, 89.94)` this is the band just below the gimbal-lock
+/// threshold (`|sin θ| ≥ 1 − 16ε`, i.e. ~89.99999990° in f64) where a threshold set too low
+/// (e.g. 89.74°) would zero the roll of a perfectly defined attitude.
+pub fn euler_angles_near_gimbal_lock<T: Real>(lo_deg: f64, hi_deg: f64) -> impl Strategy<Value = EulerAngles<T>> {
+    let pi = core::f64::consts::PI - 1e-9;
+    (
+        -pi..pi,
+        lo_deg.to_radians()..=hi_deg.to_radians(),
+        any::<bool>(),
+        -pi..pi,
+    )
+        .prop_map(|(r, p, neg, y)| {
+            let p = if neg { -p } else { p };
+            EulerAngles::new(T::lit(r), T::lit(p), T::lit(y))
+        })
+}
+
 /// Floats that break naive code: NaN, ±∞, ±0, subnormals, huge and tiny values, plus
 /// ordinary values in `[-1e3, 1e3]`.
 pub fn adversarial_float<T: Real>() -> impl Strategy<Value = T> {

@@ -165,3 +165,41 @@ fn f32_seed_dcm_over_a_million_steps_stays_orthonormal() {
     assert!(r.orthonormality_error() < 1e-5, "{}", r.orthonormality_error());
     assert!((r.determinant() - 1.0).abs() < 1e-5);
 }
+
+proptest! {
+    // The band just below the gimbal-lock threshold: sampled on purpose (uniform angles almost
+    // never land in it), so that a threshold forced down to 89.74° fails on every seed.
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn euler_round_trips_just_below_gimbal_lock(e in euler_angles_near_gimbal_lock::<f64>(89.7, 89.94)) {
+        for got in [
+            EulerAngles::from_rotation_matrix(&e.to_rotation_matrix()),
+            EulerAngles::from_quaternion(&e.to_quaternion()),
+        ] {
+            // cos θ ≥ 1e-3 here: roll and yaw are defined to ~1e-13 rad.
+            prop_assert!((got.pitch - e.pitch).abs() < 1e-9, "{got:?} vs {e:?}");
+            prop_assert!(wrap_pi(got.roll - e.roll).abs() < 1e-9, "{got:?} vs {e:?}");
+            prop_assert!(wrap_pi(got.yaw - e.yaw).abs() < 1e-9, "{got:?} vs {e:?}");
+        }
+    }
+
+    #[test]
+    fn at_gimbal_lock_yaw_carries_the_observable_angle(
+        r in -3.1..3.1f64, y in -3.1..3.1f64, up in any::<bool>(),
+    ) {
+        // θ = ±90°: only ψ − φ (θ > 0) or ψ + φ (θ < 0) is observable; roll is reported 0.
+        let pitch = if up { core::f64::consts::FRAC_PI_2 } else { -core::f64::consts::FRAC_PI_2 };
+        let e = EulerAngles::new(r, pitch, y);
+        let want = if up { y - r } else { y + r };
+        for got in [
+            EulerAngles::from_rotation_matrix(&e.to_rotation_matrix()),
+            EulerAngles::from_quaternion(&e.to_quaternion()),
+        ] {
+            prop_assert_eq!(got.roll, 0.0);
+            prop_assert!((got.pitch - pitch).abs() < 1e-12);
+            prop_assert!(wrap_pi(got.yaw - want).abs() < 1e-6, "{:?}: yaw {} want {}", got, got.yaw, want);
+            prop_assert!(got.to_quaternion().angle_to(&e.to_quaternion()) < 1e-6);
+        }
+    }
+}

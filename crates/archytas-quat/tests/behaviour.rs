@@ -250,7 +250,8 @@ fn time_constants_do_not_depend_on_the_sample_rate() {
 
 #[test]
 fn euler_output_is_defined_at_gimbal_lock() {
-    let truth = EulerAngles::from_degrees(0.0, 90.0, 0.0).to_quaternion();
+    // Roll 0, pitch 90°, yaw 40°: at the lock yaw carries ψ − φ = 40°.
+    let truth = EulerAngles::from_degrees(0.0, 90.0, 40.0).to_quaternion();
     let mut f = QuatAhrs::<f64>::new(Params::default(), 0.01);
     for _ in 0..500 {
         f.update(Vector3::zeros(), specific_force(&truth), Some(mag(&truth)), 0.01);
@@ -258,6 +259,9 @@ fn euler_output_is_defined_at_gimbal_lock() {
     let e = f.euler();
     assert!(e.is_finite());
     assert!((e.pitch - deg(90.0)).abs() < deg(0.2), "{e:?}");
+    // Yaw too, not only finiteness: near the lock only ψ − φ is defined.
+    let yaw_minus_roll = archytas_math::wrap_pi(e.yaw - e.roll);
+    assert!((yaw_minus_roll - deg(40.0)).abs() < deg(0.5), "{e:?}");
 }
 
 #[test]

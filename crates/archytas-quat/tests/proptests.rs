@@ -22,7 +22,9 @@ fn adversarial_samples<T: Real>() -> impl Strategy<Value = Vec<Sample<T>>> {
     )
 }
 
-/// 10⁶ updates: the 1000 adversarial samples replayed 1000 times.
+/// 10⁶ updates but only 1000 distinct samples (the same 1000 replayed 1000 times: what repeats
+/// is the long run on one state). The 10⁶ *distinct* hostile samples per filter are
+/// `tests/adversarial.rs` with `ARCHYTAS_SOAK=1`.
 fn hammer<T: Real>(p: Params<T>, samples: &[Sample<T>]) -> Result<(), TestCaseError> {
     let mut f = QuatAhrs::<T>::new(p, T::lit(0.01));
     for _ in 0..1000 {
