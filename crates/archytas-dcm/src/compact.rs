@@ -49,6 +49,9 @@ pub type TunedGainsDcm<T = f32> = SeedDcm<T, true>;
 
 /// Largest accepted time step, s (as `DcmParams::seed`).
 pub const MAX_DT: f64 = 0.5;
+/// The accelerometer's range as a norm, m/s² (16 g, as `DcmParams`' `accel_range`): a reading
+/// at or beyond it is rejected.
+pub const ACCEL_RANGE: f64 = 16.0 * archytas_math::STANDARD_GRAVITY;
 /// Gyro saturation limit and integrator bound, rad/s (the L3GD20's 2000 °/s full scale, as
 /// `DcmParams::seed`).
 pub const GYRO_LIMIT: f64 = 2000.0 * core::f64::consts::PI / 180.0;
@@ -301,7 +304,7 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         }
         // |f|² once: the usability test and the accelerometer weight's |a| share it.
         let n2 = dot(&accel, &accel);
-        let mut accel_ok = usable(&accel, n2);
+        let mut accel_ok = usable(&accel, n2) && n2 < T::lit(ACCEL_RANGE * ACCEL_RANGE);
         if accel_ok {
             scale(&mut accel, Self::accel_scale());
             accel_ok = finite(&accel);

@@ -171,6 +171,11 @@ pub struct DcmParams<T> {
     /// Half-width of the accelerometer weight's band, in g: `w = clamp(1 − |1 − |a|/g| / band,
     /// 0, 1)` (the seed: 0.5, i.e. `1 − 2|1 − |a||`).
     pub accel_band: T,
+    /// The accelerometer's range as a norm, m/s²: a reading at or beyond it is rejected
+    /// (`ACCEL_REJECTED`) and feeds no state. Default 16 g (156.9 m/s²), the largest full
+    /// scale of common MEMS accelerometers (the seed's LSM303DLHC at ±8 g per axis reads at
+    /// most 13.9 g as a norm, so the seed preset is unchanged on anything it could see).
+    pub accel_range: T,
     /// Time constant (s) of a low-pass of the accelerometer in the estimated earth frame
     /// (linear accelerations average out). The roll/pitch error is then
     /// `ā_E·row₀ − ā_N·row₁` (= `Rᵀ(ā × z)`, the seed's `a × row₂` for an unfiltered `ā`).
@@ -214,6 +219,7 @@ impl<T: Real> DcmParams<T> {
             saturation_recovery: T::ZERO,
             bias_limit: T::lit(2000.0 * core::f64::consts::PI / 180.0),
             accel_band: T::HALF,
+            accel_range: T::lit(16.0 * archytas_math::STANDARD_GRAVITY),
             accel_lowpass: T::ZERO,
             max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(1e30),
@@ -242,6 +248,7 @@ impl<T: Real> DcmParams<T> {
             saturation_recovery: T::lit(2.0),
             bias_limit: T::lit(0.1),
             accel_band: T::lit(2.0),
+            accel_range: T::lit(16.0 * archytas_math::STANDARD_GRAVITY),
             accel_lowpass: T::lit(2.0),
             max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(0.1),
@@ -265,6 +272,8 @@ struct Coeffs<T> {
     inv_gravity: T,
     /// 1 / accel_band.
     inv_band: T,
+    /// accel_range², (m/s²)² (not finite or ≤ 0: no bound).
+    accel_range2: T,
     /// max_tilt_error in internal units.
     max_tilt: T,
     /// integrate_max_error in internal accelerometer units.
@@ -290,6 +299,14 @@ impl<T: Real> Coeffs<T> {
         };
         let positive = |t: T| if t > T::ZERO && t.is_finite() { t } else { T::MAX };
         let inv_band = T::ONE / positive(p.accel_band);
+        let accel_range2 = {
+            let r = positive(p.accel_range);
+            if r < T::lit(1e15) {
+                r * r
+            } else {
+                T::lit(f64::INFINITY)
+            }
+        };
         let inv_tau_lp = if p.accel_lowpass > T::ZERO && p.accel_lowpass.is_finite() {
             T::ONE / p.accel_lowpass
         } else {
@@ -305,6 +322,7 @@ impl<T: Real> Coeffs<T> {
                 accel_scale: -(T::lit(SEED_GRAVITY_COUNTS / SEED_G)),
                 inv_gravity: T::lit(1.0 / SEED_GRAVITY_COUNTS),
                 inv_band,
+                accel_range2,
                 max_tilt: p.max_tilt_error * T::lit(SEED_GRAVITY_COUNTS),
                 inv_tau_lp,
                 max_int: p.integrate_max_error * T::lit(SEED_GRAVITY_COUNTS),
@@ -328,6 +346,7 @@ impl<T: Real> Coeffs<T> {
                     accel_scale: -(T::ONE / T::lit(archytas_math::STANDARD_GRAVITY)),
                     inv_gravity: T::ONE,
                     inv_band,
+                    accel_range2,
                     max_tilt: p.max_tilt_error,
                     inv_tau_lp,
                     max_int: p.integrate_max_error,
@@ -859,35 +878,36 @@ impl<T: Real> Dcm<T> {
         match accel {
             Some(a) => {
                 let w = self.weight(a);
+                // Every accepted sample feeds the low-pass, weight 0 included: linear
+                // accelerations only average out if the low-pass sees all of them (dropping
+                // the samples above 3 g doubled the error on BROAD's fast translations).
+                // Impossible readings (beyond `accel_range`) were rejected before.
+                let e = if self.k.inv_tau_lp > T::ZERO {
+                    let (r0, r1) = (dcm.row(0), dcm.row(1));
+                    let (an, ae) = (r0.dot(a), r1.dot(a));
+                    let (ln, le) = match self.accel_earth {
+                        Some((pn, pe)) => {
+                            // The start-up / recovery boost speeds the low-pass up as well.
+                            let k = if boosted { sk.lp_boosted } else { sk.lp };
+                            (pn + (an - pn) * k, pe + (ae - pe) * k)
+                        }
+                        None => (an, ae),
+                    };
+                    self.accel_earth = Some((ln, le));
+                    r0 * le - r1 * ln
+                } else {
+                    a.cross(row2)
+                };
+                self.error_rp = e;
+                let e = e.clamp_components(self.k.max_tilt);
                 self.accel_weight = w;
                 if w > T::ZERO {
-                    // Only a sample with a weight feeds the low-pass: one not trusted as gravity
-                    // (weight 0, e.g. a finite spike) must not reach any state.
-                    let e = if self.k.inv_tau_lp > T::ZERO {
-                        let (r0, r1) = (dcm.row(0), dcm.row(1));
-                        let (an, ae) = (r0.dot(a), r1.dot(a));
-                        let (ln, le) = match self.accel_earth {
-                            Some((pn, pe)) => {
-                                // The start-up / recovery boost speeds the low-pass up as well.
-                                let k = if boosted { sk.lp_boosted } else { sk.lp };
-                                (pn + (an - pn) * k, pe + (ae - pe) * k)
-                            }
-                            None => (an, ae),
-                        };
-                        self.accel_earth = Some((ln, le));
-                        r0 * le - r1 * ln
-                    } else {
-                        a.cross(row2)
-                    };
-                    self.error_rp = e;
-                    let e = e.clamp_components(self.k.max_tilt);
                     omega_p = e * (kp_rp * w);
                     if integrate {
                         let ei = e.clamp_components(self.k.max_int);
                         self.omega_i += ei * (ki_rp * w);
                     }
                 } else {
-                    self.error_rp = Vector3::zeros();
                     flags.insert(UpdateFlags::ACCEL_IGNORED);
                 }
             }
@@ -967,10 +987,12 @@ impl<T: Real> Dcm<T> {
                 None
             }
         };
-        let accel = if usable(accel) {
-            Some(accel * self.k.accel_scale).filter(|a| a.is_finite())
-        } else {
-            None
+        // Finite, not zero, and below the sensor's range: a reading beyond it cannot come
+        // from the sensor and must not reach any state (a spike of 1e4 m/s² through the
+        // low-pass used to knock the attitude out for minutes).
+        let accel = match usable_norm2(accel) {
+            Some(n2) if n2 < self.k.accel_range2 => Some(accel * self.k.accel_scale).filter(|a| a.is_finite()),
+            _ => None,
         };
         if accel.is_none() {
             flags.insert(UpdateFlags::ACCEL_REJECTED);
