@@ -26,6 +26,7 @@
 //! cost 36 bytes of an ATmega's stack).
 
 use crate::{SEED_G, SEED_GRAVITY_COUNTS};
+use archytas_math::rows::{add, axpy, cross, dot, finite, scale};
 use archytas_math::{Estimator, EulerAngles, Matrix3, Real, UnitQuaternion, UpdateFlags, Vector3};
 
 type V<T> = [T; 3];
@@ -56,42 +57,6 @@ pub const ACCEL_RANGE: f64 = 16.0 * archytas_math::STANDARD_GRAVITY;
 /// `DcmParams::seed`).
 pub const GYRO_LIMIT: f64 = 2000.0 * core::f64::consts::PI / 180.0;
 
-/// `a · b`.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn dot<T: Real>(a: &V<T>, b: &V<T>) -> T {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// `a × b`, as `Vector3::cross` computes it.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// `y ← y + x·a` per component (the order `Vector3` uses for `y + x * a`).
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn axpy<T: Real>(y: &mut V<T>, a: T, x: &V<T>) {
-    for (y, x) in y.iter_mut().zip(x) {
-        *y += *x * a;
-    }
-}
-
-/// `y ← y·a`.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn scale<T: Real>(y: &mut V<T>, a: T) {
-    *y = [y[0] * a, y[1] * a, y[2] * a];
-}
-
-/// `y ← y + x`.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn add<T: Real>(y: &mut V<T>, x: &V<T>) {
-    *y = [y[0] + x[0], y[1] + x[1], y[2] + x[2]];
-}
-
 /// Clamps each component to `±lim`; `true` if one
 /// was at or beyond it.
 #[cfg_attr(target_arch = "avr", inline(never))]
@@ -109,11 +74,6 @@ fn clamp3<T: Real>(v: &mut V<T>, lim: T) -> bool {
         hit = true;
     }
     hit
-}
-
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn finite<T: Real>(v: &V<T>) -> bool {
-    v.iter().all(|x| x.is_finite())
 }
 
 /// `archytas-dcm`'s usability test: `v` finite, `n2 = |v|²` finite and above ε³.

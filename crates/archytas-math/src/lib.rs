@@ -37,6 +37,7 @@ mod matrix;
 mod nalgebra_conv;
 mod quaternion;
 mod real;
+pub mod rows;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 #[cfg(feature = "proptest")]

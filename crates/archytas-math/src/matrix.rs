@@ -174,25 +174,28 @@ impl<T: Real> Matrix3<T> {
     /// parallel (the caller keeps or resets its previous matrix and says so).
     #[cfg_attr(target_arch = "avr", inline(never))]
     pub fn renormalize_repaired(&self) -> Option<Self> {
-        let (r0, r1) = (self.row(0), self.row(1));
-        let dot = r0.dot(r1);
-        let err = -dot * T::HALF;
-        let t0 = r1 * err + r0;
-        let t1 = r0 * err + r1;
-        let t2 = t0.cross(t1);
-        let three = T::lit(3.0);
-        let (n0, n1, n2) = (t0.dot(t0), t1.dot(t1), t2.dot(t2));
-        let normalized = Self::from_rows(
-            t0 * (T::HALF * (three - n0)),
-            t1 * (T::HALF * (three - n1)),
-            t2 * (T::HALF * (three - n2)),
-        );
+        use crate::rows::{axpy, cross, dot, gram_schmidt, scale};
+        // Over rows with the shared out-of-line helpers: the ATmega168's flash (`SeedDcm`).
+        let mut r = self.m;
+        let d = dot(&r[0], &r[1]);
+        let err = -d * T::HALF;
+        let r0 = r[0];
+        let [t0, t1, t2] = &mut r;
+        axpy(t0, err, t1);
+        axpy(t1, err, &r0);
+        *t2 = cross(t0, t1);
         let tol = T::lit(3e-3);
-        let small = |n: T| (n - T::ONE).abs() <= tol;
-        if small(n0) && small(n1) && small(n2) && dot.abs() <= tol {
-            Some(normalized)
+        let mut small = d.abs() <= tol;
+        for row in r.iter_mut() {
+            let n = dot(row, row);
+            small &= (n - T::ONE).abs() <= tol;
+            scale(row, T::HALF * (T::lit(3.0) - n));
+        }
+        // Not small (or NaN): Gram–Schmidt twice.
+        if small || (gram_schmidt(&mut r) && gram_schmidt(&mut r)) {
+            Some(Self { m: r })
         } else {
-            normalized.orthonormalize().and_then(|r| r.orthonormalize())
+            None
         }
     }
 
@@ -200,11 +203,8 @@ impl<T: Real> Matrix3<T> {
     /// when the rows are not finite or are parallel. Use it to repair a matrix that the seed's
     /// first-order renormalisation cannot.
     pub fn orthonormalize(&self) -> Option<Self> {
-        let r0 = self.row(0).try_normalize()?;
-        let r1 = self.row(1);
-        let r1 = (r1 - r0 * r0.dot(r1)).try_normalize()?;
-        let r2 = r0.cross(r1);
-        Some(Self::from_rows(r0, r1, r2))
+        let mut m = self.m;
+        crate::rows::gram_schmidt(&mut m).then_some(Self { m })
     }
 
     /// The same matrix in another scalar type.
