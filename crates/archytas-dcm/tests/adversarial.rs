@@ -136,10 +136,12 @@ fn campaign<T: Real, E: Estimator<T>>(
     let n = soak(n.0, n.1);
     let (mut total, mut hostile, mut worst_rec, mut worst_err, mut worst_o, mut worst_n) =
         (0, 0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut recovered = 0;
     for seed in 0..4 {
         let mut f = mk();
         let rep = burst_campaign(&mut f, 0xA5C0 + seed, n / 4, kind, 300.0, 100, clean, recover)
             .unwrap_or_else(|e| panic!("{name} {kind:?} seed {seed}: {e}"));
+        recovered += rep.recovered;
         total += rep.samples;
         hostile += rep.hostile;
         worst_rec = worst_rec.max(rep.worst_recovery);
@@ -149,7 +151,12 @@ fn campaign<T: Real, E: Estimator<T>>(
     }
     eprintln!(
         "{name} {kind:?}: {total} samples ({hostile} hostile), worst error after a burst {worst_err:.3} deg, \
-         worst recovery {worst_rec:.2} s, worst |RtR-I| {worst_o:e}, worst ||q|-1| {worst_n:e}"
+         worst recovery {worst_rec:.2} s, worst |RtR-I| {worst_o:e}, worst ||q|-1| {worst_n:e}, STATE_RECOVERED on {recovered}"
+    );
+    // It was raised on 847 k of 1.2 M hostile samples (`Dcm::tuned`, the DCM frozen).
+    assert!(
+        recovered * 1000 <= hostile,
+        "{name}: STATE_RECOVERED on {recovered} of {hostile}"
     );
 }
 
@@ -231,11 +238,14 @@ fn spin_run<T: Real, E: Estimator<T>>(name: &str, f: &mut E, bound: f64) {
     assert!(rep.worst_error <= bound, "{name}: {rep:?}");
 }
 
+/// The 3 rad/s spin about (1, 2, 3)/√14 at 100 Hz with noise: 2·10⁵ steps in CI, 10⁷ with
+/// `ARCHYTAS_SOAK=1`, with an attitude-error bound after the first 60 s (measured in CI: 0.35°,
+/// 1.36°, 1.36°, 1.64°; `TunedGainsDcm` was 4.9° with the seed's first-order step).
 #[test]
 fn long_spin_keeps_the_attitude() {
-    spin_run::<f32, _>("Dcm::tuned f32", &mut Dcm::<f32>::tuned(), 90.0);
-    spin_run::<f32, _>("Dcm::seed f32", &mut Dcm::<f32>::seed(), 90.0);
-    spin_run::<f32, _>("SeedDcm f32", &mut SeedDcm::<f32>::seed(), 90.0);
-    spin_run::<f32, _>("TunedGainsDcm f32", &mut TunedGainsDcm::<f32>::tuned_gains(), 90.0);
-    spin_run::<f64, _>("TunedGainsDcm f64", &mut TunedGainsDcm::<f64>::tuned_gains(), 90.0);
+    spin_run::<f32, _>("Dcm::tuned f32", &mut Dcm::<f32>::tuned(), 1.0);
+    spin_run::<f32, _>("Dcm::seed f32", &mut Dcm::<f32>::seed(), 3.0);
+    spin_run::<f32, _>("SeedDcm f32", &mut SeedDcm::<f32>::seed(), 3.0);
+    spin_run::<f32, _>("TunedGainsDcm f32", &mut TunedGainsDcm::<f32>::tuned_gains(), 3.0);
+    spin_run::<f64, _>("TunedGainsDcm f64", &mut TunedGainsDcm::<f64>::tuned_gains(), 3.0);
 }

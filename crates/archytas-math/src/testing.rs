@@ -209,6 +209,8 @@ pub struct Report {
     pub worst_error_after_burst: f64,
     /// Worst time (s) from the end of a burst back to within 1° of truth.
     pub worst_recovery: f64,
+    /// Samples that returned `STATE_RECOVERED` (a state found corrupted and restored).
+    pub recovered: u64,
 }
 
 /// The burst campaign: a still body at a random attitude (from `seed`), `warmup` s of clean
@@ -285,7 +287,8 @@ pub fn burst_campaign<T: Real, E: Estimator<T>>(
             } else {
                 T::lit(dt)
             };
-            f.update(gyro, acc_s, mag_s, dt_s);
+            let flags = f.update(gyro, acc_s, mag_s, dt_s);
+            rep.recovered += u64::from(flags.contains(crate::UpdateFlags::STATE_RECOVERED));
             rep.samples += 1;
             rep.hostile += 1;
             check(f, &mut rep).map_err(|e| format!("hostile sample {} (burst {}): {e}", rep.hostile, rep.bursts))?;

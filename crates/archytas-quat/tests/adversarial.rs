@@ -146,6 +146,7 @@ fn campaign<T: Real>(name: &str, mk: fn() -> QuatAhrs<T>, kind: Burst, clean: f6
     let n = soak(n.0, n.1);
     let (mut total, mut hostile, mut worst_rec, mut worst_err, mut worst_o, mut worst_n) =
         (0, 0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut recovered = 0;
     for seed in 0..4 {
         let mut f = mk();
         let rep = burst_campaign(&mut f, 0xA5C0 + seed, n / 4, kind, 300.0, 100, clean, recover)
@@ -153,6 +154,7 @@ fn campaign<T: Real>(name: &str, mk: fn() -> QuatAhrs<T>, kind: Burst, clean: f6
         // The raw strapdown quaternion too (seed mode keeps it near 1 without normalising).
         let raw = (f.strapdown_norm().to_f64() - 1.0).abs();
         assert!(raw < 1e-3, "{name}: |q| - 1 = {raw}");
+        recovered += rep.recovered;
         total += rep.samples;
         hostile += rep.hostile;
         worst_rec = worst_rec.max(rep.worst_recovery);
@@ -162,7 +164,12 @@ fn campaign<T: Real>(name: &str, mk: fn() -> QuatAhrs<T>, kind: Burst, clean: f6
     }
     eprintln!(
         "{name} {kind:?}: {total} samples ({hostile} hostile), worst error after a burst {worst_err:.3} deg, \
-         worst recovery {worst_rec:.2} s, worst |RtR-I| {worst_o:e}, worst ||q|-1| {worst_n:e}"
+         worst recovery {worst_rec:.2} s, worst |RtR-I| {worst_o:e}, worst ||q|-1| {worst_n:e}, STATE_RECOVERED on {recovered}"
+    );
+    // It was raised on 847 k of 1.2 M hostile samples (`Dcm::tuned`, the DCM frozen).
+    assert!(
+        recovered * 1000 <= hostile,
+        "{name}: STATE_RECOVERED on {recovered} of {hostile}"
     );
 }
 
@@ -186,6 +193,8 @@ fn hostile_bursts_with_gyro_lies() {
     campaign::<f32>("quat f32", quat, Burst::WithGyroLies, 300.0, 300.0, LIES);
 }
 
+/// The 3 rad/s spin about (1, 2, 3)/√14 at 100 Hz with noise: 2·10⁵ steps in CI, 10⁷ with
+/// `ARCHYTAS_SOAK=1`; attitude error after the first 60 s below 1.5° (measured in CI: 0.50°).
 #[test]
 fn long_spin_keeps_the_attitude() {
     let steps = soak(200_000, 10_000_000);
@@ -196,12 +205,12 @@ fn long_spin_keeps_the_attitude() {
             "{name}: {} steps of a 3 rad/s spin: worst {:.3} deg, final {:.3} deg",
             rep.steps, rep.worst_error, rep.final_error
         );
-        assert!(rep.worst_error < 90.0, "{name}: {rep:?}");
+        assert!(rep.worst_error < 1.5, "{name}: {rep:?}");
     }
     let rep = spin(&mut quat::<f32>(), w, steps, 60.0, 7);
     eprintln!(
         "quat f32: {} steps of a 3 rad/s spin: worst {:.3} deg, final {:.3} deg",
         rep.steps, rep.worst_error, rep.final_error
     );
-    assert!(rep.worst_error < 90.0, "{rep:?}");
+    assert!(rep.worst_error < 1.5, "{rep:?}");
 }
