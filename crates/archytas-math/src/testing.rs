@@ -115,7 +115,7 @@ pub fn check_invariants<T: Real, E: Estimator<T>>(f: &E) -> Result<(), String> {
         return Err(format!("DCM not finite: {r:?}"));
     }
     let o = r.orthonormality_error().to_f64();
-    if !(o <= 1e-5) {
+    if o.is_nan() || o > 1e-5 {
         return Err(format!("|RtR - I| = {o:e} > 1e-5"));
     }
     if !f.euler().is_finite() {
@@ -315,7 +315,7 @@ pub fn burst_campaign<T: Real, E: Estimator<T>>(
             }
         }
         let t = back.unwrap_or(f64::INFINITY);
-        if !(t <= recover) {
+        if t.is_nan() || t > recover {
             let e = error_deg(&f.quaternion(), &truth);
             return Err(format!(
                 "burst {} ({n} samples): {e_end:.2} deg at its end, not back within 1 deg within {recover} s (now {e:.3} deg)",
