@@ -21,8 +21,10 @@
 //! - **Bias**: a 3-state Kalman filter (bias and covariance, rad/s) fed by the mean gyro at rest
 //!   and, in motion, by the inclination correction rate compared with low-passed `R` and `R b̂`;
 //!   one update per `bias_period`.
-//! - **Start-up**: the first `startup_time` seconds use a running mean for the accelerometer and
-//!   a heading gain of at least 1/N, so the first sample already aligns the attitude.
+//! - **Start-up**: the first valid accelerometer sample sets roll and pitch and the first
+//!   magnetometer sample after it the heading, so the very first output is aligned; then for
+//!   `startup_time` seconds a running mean for the accelerometer and a heading gain of at least
+//!   1/N refine it.
 //!
 //! Output: [`Estimator::quaternion`](archytas_math::Estimator::quaternion) is `q` itself (no work
 //! per call); [`QuatAhrs::quaternion_6d`] removes the accumulated heading correction; Euler
