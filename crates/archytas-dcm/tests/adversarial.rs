@@ -244,8 +244,11 @@ fn spin_run<T: Real, E: Estimator<T>>(name: &str, f: &mut E, bound: f64) {
 #[test]
 fn long_spin_keeps_the_attitude() {
     spin_run::<f32, _>("Dcm::tuned f32", &mut Dcm::<f32>::tuned(), 1.0);
+    spin_run::<f64, _>("Dcm::tuned f64", &mut Dcm::<f64>::tuned(), 1.0);
     spin_run::<f32, _>("Dcm::seed f32", &mut Dcm::<f32>::seed(), 3.0);
+    spin_run::<f64, _>("Dcm::seed f64", &mut Dcm::<f64>::seed(), 3.0);
     spin_run::<f32, _>("SeedDcm f32", &mut SeedDcm::<f32>::seed(), 3.0);
+    spin_run::<f64, _>("SeedDcm f64", &mut SeedDcm::<f64>::seed(), 3.0);
     spin_run::<f32, _>("TunedGainsDcm f32", &mut TunedGainsDcm::<f32>::tuned_gains(), 3.0);
     spin_run::<f64, _>("TunedGainsDcm f64", &mut TunedGainsDcm::<f64>::tuned_gains(), 3.0);
 }
