@@ -100,9 +100,8 @@ fn orthonormal_after_a_million_random_updates() {
             let mag = (i % 3 == 0).then(|| Vector3::new(rng.range(50.0), rng.range(50.0), rng.range(50.0)).cast());
             let dt = (0.001 + rng.next() * 0.03) as f32;
             f.update(gyro, accel, mag, dt);
-            if i % 1000 == 0 {
-                worst = worst.max(f.dcm().orthonormality_error());
-            }
+            // Every step (it was every 1000th: a bad step in between went unseen).
+            worst = worst.max(f.dcm().orthonormality_error());
         }
         let r = f.dcm();
         assert!(r.is_finite() && f.integrator().is_finite());
