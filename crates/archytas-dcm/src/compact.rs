@@ -8,18 +8,25 @@
 //! gyro's full scale) that the seed preset leaves off. The gains are compile-time constants:
 //! [`SeedDcm`] has the seed's (in its units: accelerometer counts at 256 per g, integral gain
 //! per step), [`TunedGainsDcm`] the time constants τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s (accelerometer
-//! in g, integral gain per second) with the rest of the seed's structure.
+//! in g, integral gain per second) and the second-order propagation of `Dcm`'s
+//! `Integration::SecondOrder` (`rᵢ + cᵢ + ½ cᵢ × v`, 18 multiplications more), with the rest of
+//! the seed's structure. (With the seed's first-order step a 3 rad/s spin at 100 Hz is turned
+//! ~0.75 % short about an axis that moves with the attitude, which the integrator cannot learn:
+//! 4.6° of steady error against 1.3° now; `tests/adversarial.rs`.)
 //!
 //! On the ATmega168 the full filter does not fit (~14 KB of code: its options cannot be folded
 //! away); this one is ~3.9 KB with the Euler angles. The crate's tests check it against `Dcm` sample
 //! by sample.
 //!
-//! Differences from `Dcm::seed()`, both on input the seed could not produce: `Normalize` has no
-//! Gram–Schmidt repair after a huge step, and a non-finite result resets the attitude (level,
-//! north, integrator cleared, [`UpdateFlags::STATE_RECOVERED`]) instead of restoring the
-//! previous matrix (a copy that would cost 36 bytes of an ATmega's stack).
+//! `Normalize` is [`Matrix3::renormalize_repaired`], the one `Dcm` uses (the seed's step, then a
+//! Gram–Schmidt repair after a step far larger than the seed's), so `‖RᵀR − I‖ ≤ 1e-5` after
+//! every step. One difference from `Dcm::seed()`, on input the seed could not produce: a
+//! non-finite result resets the attitude (level, north, integrator cleared,
+//! [`UpdateFlags::STATE_RECOVERED`]) instead of restoring the previous matrix (a copy that would
+//! cost 36 bytes of an ATmega's stack).
 
 use crate::{SEED_G, SEED_GRAVITY_COUNTS};
+use archytas_math::rows::{add, axpy, cross, dot, finite, scale};
 use archytas_math::{Estimator, EulerAngles, Matrix3, Real, UnitQuaternion, UpdateFlags, Vector3};
 
 type V<T> = [T; 3];
@@ -36,51 +43,19 @@ pub struct SeedDcm<T: Real = f32, const TIME_CONSTANTS: bool = false> {
     has_heading: bool,
 }
 
-/// [`SeedDcm`] with gains from time constants (τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s), as
-/// `Dcm::new` with `Gains::TimeConstants` of those values and otherwise `DcmParams::seed()`.
+/// [`SeedDcm`] with gains from time constants (τ_rp 2 s, τ_yaw 5 s, τ_bias 20 s) and
+/// second-order propagation, as `Dcm::new` with `Gains::TimeConstants` of those values,
+/// `Integration::SecondOrder` and otherwise `DcmParams::seed()`.
 pub type TunedGainsDcm<T = f32> = SeedDcm<T, true>;
 
 /// Largest accepted time step, s (as `DcmParams::seed`).
 pub const MAX_DT: f64 = 0.5;
+/// The accelerometer's range as a norm, m/s² (16 g, as `DcmParams`' `accel_range`): a reading
+/// at or beyond it is rejected.
+pub const ACCEL_RANGE: f64 = 16.0 * archytas_math::STANDARD_GRAVITY;
 /// Gyro saturation limit and integrator bound, rad/s (the L3GD20's 2000 °/s full scale, as
 /// `DcmParams::seed`).
 pub const GYRO_LIMIT: f64 = 2000.0 * core::f64::consts::PI / 180.0;
-
-/// `a · b`.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn dot<T: Real>(a: &V<T>, b: &V<T>) -> T {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// `a × b`, as `Vector3::cross` computes it.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn cross<T: Real>(a: &V<T>, b: &V<T>) -> V<T> {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// `y ← y + x·a` per component (the order `Vector3` uses for `y + x * a`).
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn axpy<T: Real>(y: &mut V<T>, a: T, x: &V<T>) {
-    for (y, x) in y.iter_mut().zip(x) {
-        *y += *x * a;
-    }
-}
-
-/// `y ← y·a`.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn scale<T: Real>(y: &mut V<T>, a: T) {
-    *y = [y[0] * a, y[1] * a, y[2] * a];
-}
-
-/// `y ← y + x`.
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn add<T: Real>(y: &mut V<T>, x: &V<T>) {
-    *y = [y[0] + x[0], y[1] + x[1], y[2] + x[2]];
-}
 
 /// Clamps each component to `±lim`; `true` if one
 /// was at or beyond it.
@@ -99,11 +74,6 @@ fn clamp3<T: Real>(v: &mut V<T>, lim: T) -> bool {
         hit = true;
     }
     hit
-}
-
-#[cfg_attr(target_arch = "avr", inline(never))]
-fn finite<T: Real>(v: &V<T>) -> bool {
-    v.iter().all(|x| x.is_finite())
 }
 
 /// `archytas-dcm`'s usability test: `v` finite, `n2 = |v|²` finite and above ε³.
@@ -212,7 +182,7 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
 
     /// `Matrix_update` then `Normalize` (seed §5): each row `rᵢ ← rᵢ + rᵢ × ((gyro + Ω_I + Ω_P)·dt)`,
     /// then the rows' orthogonality error shared half and half, row 2 = row 0 × row 1, and each
-    /// row scaled by `(3 − |r|²)/2`.
+    /// row scaled by `(3 − |r|²)/2` ([`Matrix3::renormalize_repaired`], repaired when needed).
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn propagate(&mut self, gyro: &V<T>, dt: T) -> UpdateFlags {
         let mut v = *gyro;
@@ -221,25 +191,26 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         scale(&mut v, dt);
         for row in self.r.iter_mut() {
             let c = cross(row, &v);
+            if TIME_CONSTANTS {
+                // Second order, `rᵢ + cᵢ + ½ cᵢ × v` (as `Dcm`'s `Integration::SecondOrder`):
+                // the seed's first-order step turns a 3 rad/s spin at 100 Hz ~0.75 % short
+                // about an axis that moves with the attitude, which no integrator can learn.
+                let d = cross(&c, &v);
+                axpy(row, T::HALF, &d);
+            }
             add(row, &c);
         }
-        let err = -dot(&self.r[0], &self.r[1]) * T::HALF;
-        let r0 = self.r[0];
-        let [row0, row1, row2] = &mut self.r;
-        axpy(row0, err, row1);
-        axpy(row1, err, &r0);
-        *row2 = cross(row0, row1);
-        let mut ok = true;
-        for row in self.r.iter_mut() {
-            let k = T::HALF * (T::lit(3.0) - dot(row, row));
-            scale(row, k);
-            ok &= finite(row);
-        }
-        if ok {
-            UpdateFlags::NONE
-        } else {
-            self.reset_state();
-            UpdateFlags::STATE_RECOVERED
+        // `Normalize` with its repair after a step far larger than the seed's: the one
+        // implementation `Dcm` uses too (out of line on AVR).
+        match (Matrix3 { m: self.r }).renormalize_repaired() {
+            Some(r) => {
+                self.r = r.m;
+                UpdateFlags::NONE
+            }
+            None => {
+                self.reset_state();
+                UpdateFlags::STATE_RECOVERED
+            }
         }
     }
 
@@ -293,7 +264,7 @@ impl<T: Real, const TIME_CONSTANTS: bool> SeedDcm<T, TIME_CONSTANTS> {
         }
         // |f|² once: the usability test and the accelerometer weight's |a| share it.
         let n2 = dot(&accel, &accel);
-        let mut accel_ok = usable(&accel, n2);
+        let mut accel_ok = usable(&accel, n2) && n2 < T::lit(ACCEL_RANGE * ACCEL_RANGE);
         if accel_ok {
             scale(&mut accel, Self::accel_scale());
             accel_ok = finite(&accel);

@@ -171,6 +171,11 @@ pub struct DcmParams<T> {
     /// Half-width of the accelerometer weight's band, in g: `w = clamp(1 − |1 − |a|/g| / band,
     /// 0, 1)` (the seed: 0.5, i.e. `1 − 2|1 − |a||`).
     pub accel_band: T,
+    /// The accelerometer's range as a norm, m/s²: a reading at or beyond it is rejected
+    /// (`ACCEL_REJECTED`) and feeds no state. Default 16 g (156.9 m/s²), the largest full
+    /// scale of common MEMS accelerometers (the seed's LSM303DLHC at ±8 g per axis reads at
+    /// most 13.9 g as a norm, so the seed preset is unchanged on anything it could see).
+    pub accel_range: T,
     /// Time constant (s) of a low-pass of the accelerometer in the estimated earth frame
     /// (linear accelerations average out). The roll/pitch error is then
     /// `ā_E·row₀ − ā_N·row₁` (= `Rᵀ(ā × z)`, the seed's `a × row₂` for an unfiltered `ā`).
@@ -214,6 +219,7 @@ impl<T: Real> DcmParams<T> {
             saturation_recovery: T::ZERO,
             bias_limit: T::lit(2000.0 * core::f64::consts::PI / 180.0),
             accel_band: T::HALF,
+            accel_range: T::lit(16.0 * archytas_math::STANDARD_GRAVITY),
             accel_lowpass: T::ZERO,
             max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(1e30),
@@ -242,6 +248,7 @@ impl<T: Real> DcmParams<T> {
             saturation_recovery: T::lit(2.0),
             bias_limit: T::lit(0.1),
             accel_band: T::lit(2.0),
+            accel_range: T::lit(16.0 * archytas_math::STANDARD_GRAVITY),
             accel_lowpass: T::lit(2.0),
             max_tilt_error: T::lit(1e30),
             integrate_max_error: T::lit(0.1),
@@ -265,6 +272,8 @@ struct Coeffs<T> {
     inv_gravity: T,
     /// 1 / accel_band.
     inv_band: T,
+    /// accel_range², (m/s²)² (not finite or ≤ 0: no bound).
+    accel_range2: T,
     /// max_tilt_error in internal units.
     max_tilt: T,
     /// integrate_max_error in internal accelerometer units.
@@ -290,6 +299,14 @@ impl<T: Real> Coeffs<T> {
         };
         let positive = |t: T| if t > T::ZERO && t.is_finite() { t } else { T::MAX };
         let inv_band = T::ONE / positive(p.accel_band);
+        let accel_range2 = {
+            let r = positive(p.accel_range);
+            if r < T::lit(1e15) {
+                r * r
+            } else {
+                T::lit(f64::INFINITY)
+            }
+        };
         let inv_tau_lp = if p.accel_lowpass > T::ZERO && p.accel_lowpass.is_finite() {
             T::ONE / p.accel_lowpass
         } else {
@@ -305,6 +322,7 @@ impl<T: Real> Coeffs<T> {
                 accel_scale: -(T::lit(SEED_GRAVITY_COUNTS / SEED_G)),
                 inv_gravity: T::lit(1.0 / SEED_GRAVITY_COUNTS),
                 inv_band,
+                accel_range2,
                 max_tilt: p.max_tilt_error * T::lit(SEED_GRAVITY_COUNTS),
                 inv_tau_lp,
                 max_int: p.integrate_max_error * T::lit(SEED_GRAVITY_COUNTS),
@@ -328,6 +346,7 @@ impl<T: Real> Coeffs<T> {
                     accel_scale: -(T::ONE / T::lit(archytas_math::STANDARD_GRAVITY)),
                     inv_gravity: T::ONE,
                     inv_band,
+                    accel_range2,
                     max_tilt: p.max_tilt_error,
                     inv_tau_lp,
                     max_int: p.integrate_max_error,
@@ -800,6 +819,13 @@ impl<T: Real> Dcm<T> {
         (dcm, accel)
     }
 
+    /// The accelerometer weight `clamp(1 − |1 − |a|/g| / band, 0, 1)` of an internal vector `a`.
+    #[inline]
+    fn weight(&self, a: Vector3<T>) -> T {
+        let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
+        (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE)
+    }
+
     /// Whether the step just propagated may skip `Normalize` (second order only): a
     /// second-order step below 0.01 rad is orthonormal to |ω dt|⁴/4 < 3e-9, so every other such
     /// step skips it (if the matrix is finite).
@@ -808,37 +834,14 @@ impl<T: Real> Dcm<T> {
         self.params.integration == Integration::SecondOrder && !self.skipped_normalize && self.last_step2 < T::lit(1e-4)
     }
 
-    /// The seed's `Normalize`, followed by a Gram–Schmidt repair when the first-order
-    /// correction cannot reach orthonormality to ~1e-5 (a step far larger than the seed's),
-    /// and by keeping the previous DCM if the result is not finite. Reads rows 0 and 1 of
-    /// `dcm` only.
+    /// The seed's `Normalize` with its repair ([`Matrix3::renormalize_repaired`], the one
+    /// shared with [`SeedDcm`]), keeping the previous DCM if the result is not finite. Reads
+    /// rows 0 and 1 of `dcm` only.
     #[cfg_attr(target_arch = "avr", inline(never))]
     fn normalize(&self, dcm: &Matrix3<T>) -> (Matrix3<T>, UpdateFlags) {
-        let r0 = dcm.row(0);
-        let r1 = dcm.row(1);
-        let dot = r0.dot(r1);
-        let err = -dot * T::HALF;
-        let t0 = r1 * err + r0;
-        let t1 = r0 * err + r1;
-        let t2 = t0.cross(t1);
-        let three = T::lit(3.0);
-        let (n0, n1, n2) = (t0.dot(t0), t1.dot(t1), t2.dot(t2));
-        let normalized = Matrix3::from_rows(
-            t0 * (T::HALF * (three - n0)),
-            t1 * (T::HALF * (three - n1)),
-            t2 * (T::HALF * (three - n2)),
-        );
-        // After the step, |tᵢ·tᵢ − 1| = ε leaves ≈ ¾ε²: repair when that could exceed ~7e-6.
-        let tol = T::lit(3e-3);
-        let small = |n: T| (n - T::ONE).abs() <= tol;
-        if !(small(n0) && small(n1) && small(n2) && dot.abs() <= tol) {
-            // Gram–Schmidt twice: one pass on nearly parallel rows leaves ~eps/sin(angle).
-            match normalized.orthonormalize().and_then(|r| r.orthonormalize()) {
-                Some(r) => (r, UpdateFlags::NONE),
-                None => (self.dcm, UpdateFlags::STATE_RECOVERED),
-            }
-        } else {
-            (normalized, UpdateFlags::NONE)
+        match dcm.renormalize_repaired() {
+            Some(r) => (r, UpdateFlags::NONE),
+            None => (self.dcm, UpdateFlags::STATE_RECOVERED),
         }
     }
 
@@ -874,8 +877,11 @@ impl<T: Real> Dcm<T> {
         let mut omega_p = Vector3::zeros();
         match accel {
             Some(a) => {
-                let magnitude = a.dot(a).sqrt() * self.k.inv_gravity;
-                let w = (T::ONE - self.k.inv_band * (T::ONE - magnitude).abs()).clamp(T::ZERO, T::ONE);
+                let w = self.weight(a);
+                // Every accepted sample feeds the low-pass, weight 0 included: linear
+                // accelerations only average out if the low-pass sees all of them (dropping
+                // the samples above 3 g doubled the error on BROAD's fast translations).
+                // Impossible readings (beyond `accel_range`) were rejected before.
                 let e = if self.k.inv_tau_lp > T::ZERO {
                     let (r0, r1) = (dcm.row(0), dcm.row(1));
                     let (an, ae) = (r0.dot(a), r1.dot(a));
@@ -981,16 +987,19 @@ impl<T: Real> Dcm<T> {
                 None
             }
         };
-        let accel = if usable(accel) {
-            Some(accel * self.k.accel_scale).filter(|a| a.is_finite())
-        } else {
-            None
+        // Finite, not zero, and below the sensor's range: a reading beyond it cannot come
+        // from the sensor and must not reach any state (a spike of 1e4 m/s² through the
+        // low-pass used to knock the attitude out for minutes).
+        let accel = match usable_norm2(accel) {
+            Some(n2) if n2 < self.k.accel_range2 => Some(accel * self.k.accel_scale).filter(|a| a.is_finite()),
+            _ => None,
         };
         if accel.is_none() {
             flags.insert(UpdateFlags::ACCEL_REJECTED);
         }
         if self.params.align_on_start && !self.aligned {
-            if let Some(a) = accel {
+            // Only from a sample the drift correction would trust (weight > 0), not a spike.
+            if let Some(a) = accel.filter(|a| self.weight(*a) > T::ZERO) {
                 self.align(a, mag.filter(|m| usable(*m)));
             }
         }
@@ -1010,6 +1019,11 @@ impl<T: Real> Dcm<T> {
                     self.dcm = dcm;
                 } else {
                     let (n, f) = self.normalize(&dcm);
+                    if !f.is_empty() {
+                        // The previous DCM is kept; restart the low-pass from the next sample so
+                        // that nothing carried over can blow the next step up again.
+                        self.accel_earth = None;
+                    }
                     flags.insert(f);
                     self.dcm = n;
                 }

@@ -1,7 +1,7 @@
 //! The compact `SeedDcm` (the firmware's filter) computes what `Dcm::seed()` computes, sample by
 //! sample.
 
-use archytas_dcm::{Dcm, DcmParams, Gains};
+use archytas_dcm::{Dcm, DcmParams, Gains, Integration};
 use archytas_dcm::{SeedDcm, TunedGainsDcm};
 use archytas_math::{Estimator, Vector3};
 
@@ -80,6 +80,9 @@ fn tuned_gains_match_archytas_dcm_with_the_same_gains() {
             tau_yaw: 5.0,
             tau_bias: 20.0,
         },
+        // TunedGainsDcm propagates to second order (Dcm's also skips every other `Normalize`
+        // of a small step: equal to rounding).
+        integration: Integration::SecondOrder,
         ..DcmParams::seed()
     };
     compare(TunedGainsDcm::tuned_gains(), Dcm::new(p));
@@ -117,6 +120,10 @@ fn euler_angles_are_the_seeds_formulas_and_finite_at_gimbal_lock() {
     assert!((e.pitch - (-r[2][0]).clamp(-1.0, 1.0).asin()).abs() < 1e-6, "{e:?}");
     assert!((e.pitch.to_degrees() - 90.0).abs() < 1.0, "{e:?}");
     assert!(e.roll.is_finite() && e.yaw.is_finite(), "{e:?}");
+    // Yaw too: a pure pitch-up from level, heading north, leaves ψ − φ = 0 (the only angle
+    // defined at the lock).
+    let d = archytas_math::wrap_pi(e.yaw - e.roll);
+    assert!(d.to_degrees().abs() < 1.0, "{e:?}");
     // Away from the lock the seed's formulas are exactly what `EulerAngles` computes.
     let mut f = SeedDcm::<f32>::seed();
     f.update(Vector3::new(0.3, -0.2, 0.5), Vector3::new(0.0, 0.0, -9.81), None, 0.5);

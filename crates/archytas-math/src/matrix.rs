@@ -161,15 +161,50 @@ impl<T: Real> Matrix3<T> {
         Self::from_rows(f(t0), f(t1), f(t2))
     }
 
+    /// The seed's `Normalize` with a repair: the one renormalisation every DCM filter uses
+    /// (`archytas-dcm`'s `Dcm` and its compact `SeedDcm`). Reads rows 0 and 1 only (row 2 is
+    /// rebuilt as `row₀ × row₁`).
+    ///
+    /// First the seed's first-order step ([`Matrix3::renormalize_seed`], seed §5, same operation
+    /// order). That step leaves an error ≈ ¾ε² when `|tᵢ·tᵢ − 1|` and `|r₀·r₁|` are ε, so when
+    /// any of them exceeds 3e-3 (a residual that could exceed ~7e-6: a step far larger than the
+    /// seed's) the result is repaired by Gram–Schmidt twice ([`Matrix3::orthonormalize`]; one
+    /// pass on nearly parallel rows leaves ~ε/sin(angle)). Afterwards `‖RᵀR − I‖ ≤ 1e-5` for any
+    /// input (checked by the filters' property tests). `None` if the rows are not finite or are
+    /// parallel (the caller keeps or resets its previous matrix and says so).
+    #[cfg_attr(target_arch = "avr", inline(never))]
+    pub fn renormalize_repaired(&self) -> Option<Self> {
+        use crate::rows::{axpy, cross, dot, gram_schmidt, scale};
+        // Over rows with the shared out-of-line helpers: the ATmega168's flash (`SeedDcm`).
+        let mut r = self.m;
+        let d = dot(&r[0], &r[1]);
+        let err = -d * T::HALF;
+        let r0 = r[0];
+        let [t0, t1, t2] = &mut r;
+        axpy(t0, err, t1);
+        axpy(t1, err, &r0);
+        *t2 = cross(t0, t1);
+        let tol = T::lit(3e-3);
+        let mut small = d.abs() <= tol;
+        for row in r.iter_mut() {
+            let n = dot(row, row);
+            small &= (n - T::ONE).abs() <= tol;
+            scale(row, T::HALF * (T::lit(3.0) - n));
+        }
+        // Not small (or NaN): Gram–Schmidt twice.
+        if small || (gram_schmidt(&mut r) && gram_schmidt(&mut r)) {
+            Some(Self { m: r })
+        } else {
+            None
+        }
+    }
+
     /// The nearest rotation by Gram–Schmidt on rows 0 and 1 (exact unit lengths), or `None`
     /// when the rows are not finite or are parallel. Use it to repair a matrix that the seed's
     /// first-order renormalisation cannot.
     pub fn orthonormalize(&self) -> Option<Self> {
-        let r0 = self.row(0).try_normalize()?;
-        let r1 = self.row(1);
-        let r1 = (r1 - r0 * r0.dot(r1)).try_normalize()?;
-        let r2 = r0.cross(r1);
-        Some(Self::from_rows(r0, r1, r2))
+        let mut m = self.m;
+        crate::rows::gram_schmidt(&mut m).then_some(Self { m })
     }
 
     /// The same matrix in another scalar type.
