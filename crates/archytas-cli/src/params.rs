@@ -34,7 +34,7 @@ const QUAT: &[(&str, Setter<QuatParams<f64>>)] = fields!(QuatParams<f64>;
     bools rest_bias, motion_bias, mag_rejection, mag_raw_gate);
 
 const DCM_FIELDS: &[(&str, Setter<DcmParams<f64>>)] = fields!(DcmParams<f64>;
-    max_dt, gyro_limit, init_time, boost, saturation_recovery, bias_limit, accel_band,
+    max_dt, gyro_limit, init_time, boost, saturation_recovery, bias_limit, accel_band, accel_range,
     accel_lowpass, max_tilt_error, integrate_max_error, heading_hold;
     bools corrected, align_on_start);
 
