@@ -627,21 +627,29 @@ impl<T: Real> Dcm<T> {
     }
 
     /// The TRIAD alignment: row 2 = gravity direction, row 1 = down × field, row 0 = east ×
-    /// down; without a field, heading 0 (body x projected on the horizontal is north).
+    /// down; without a field, or with one within 0.06° of the vertical (no usable horizontal
+    /// part: the heading would be rounding noise), heading 0 (body x projected on the horizontal
+    /// is north).
     fn align(&mut self, down: Vector3<T>, mag: Option<Vector3<T>>) -> bool {
         let Some(d) = down.try_normalize() else {
             return false;
         };
-        let from_mag = mag.and_then(|m| d.cross(m).try_normalize());
-        let east = match from_mag {
-            Some(e) => e,
-            None => match d.cross(Vector3::x_axis()).try_normalize() {
-                Some(e) => e,
-                None => match d.cross(Vector3::z_axis()).try_normalize() {
-                    Some(e) => e,
-                    None => return false,
-                },
-            },
+        // d × v, unit and exactly ⊥ d, when v has a usable part across d (|d × v| ≥ 1e-3 |v|):
+        // a nearly parallel v leaves a cross product of rounding errors, not ⊥ d once scaled up.
+        let across = |v: Vector3<T>| {
+            let c = d.cross(v);
+            if !(c.norm_squared() >= T::lit(1e-6) * v.norm_squared()) {
+                return None;
+            }
+            let c = c - d * c.dot(d);
+            c.try_normalize()
+        };
+        let from_mag = mag.and_then(across);
+        let Some(east) = from_mag
+            .or_else(|| across(Vector3::x_axis()))
+            .or_else(|| across(Vector3::z_axis()))
+        else {
+            return false;
         };
         let north = east.cross(d);
         self.dcm = Matrix3::from_rows(north, east, d);
