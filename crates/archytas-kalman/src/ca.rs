@@ -68,6 +68,15 @@ pub fn position_h<T: RealField + Copy>() -> Matrix2x6<T> {
     h
 }
 
+/// What a [`PositionFilter`] prediction did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Prediction {
+    /// A predicted variance exceeded [`PositionFilter::variance_ceiling`] and was limited to it (correlations
+    /// kept, so P stays positive semidefinite): a long prediction, after which the next fixes effectively
+    /// re-initialise the state.
+    pub variance_limited: bool,
+}
+
 /// Which process model a [`PositionFilter`] uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ProcessModel<T> {
@@ -274,24 +283,41 @@ impl<T: RealField + Copy> PositionFilter<T> {
         Ok((axis_transition(dt, half_dt2), axis_q(self.model, dt)))
     }
 
-    fn predict_with(&mut self, f: &Matrix3<T>, q: &Matrix3<T>) -> Result<(), KalmanError> {
+    fn predict_with(&mut self, f: &Matrix3<T>, q: &Matrix3<T>) -> Result<Prediction, KalmanError> {
         let y = f * self.y_axis;
         if !y.iter().all(|v| v.is_finite()) {
             return Err(KalmanError::NonFiniteResult);
         }
-        self.x_axis.predict(f, q)?;
+        let mut x_axis = self.x_axis;
+        x_axis.predict(f, q)?;
+        let variance_limited = x_axis.limit_variances(&self.variance_ceiling());
+        self.x_axis = x_axis;
         self.y_axis = y;
-        Ok(())
+        Ok(Prediction { variance_limited })
     }
 
-    /// Prediction over the nominal step.
-    pub fn predict(&mut self) -> Result<(), KalmanError> {
+    /// The largest variances of (position, velocity, acceleration) a prediction keeps: c = r / (100 ε) m² (ε of
+    /// `T`), c/τ² and c/τ⁴ for the nominal step τ (f32, σ = 5 m, τ = 1 s: 2.1·10⁶ in each unit, σ ≈ 1.4 km,
+    /// 1.4 km/s, 1.4 km/s²; f64: 1.1·10¹⁵). Beyond c the prior's weight in the next update, r / (P + r) < 100 ε,
+    /// is below `T`'s resolution, so limiting it changes the estimate by less than rounding, while a covariance
+    /// wider than that loses its definiteness to rounding in the update (f32 after a 10⁵ s prediction: P of
+    /// 5·10²² m² and 3·10¹³ m²/s², a negative variance, and every later update refused as not positive definite).
+    /// Never reached in normal use (a 30 s gap with the defaults: 2·10⁴ m²/s²).
+    pub fn variance_ceiling(&self) -> Vector3<T> {
+        let c = self.r / (lit::<T>(100.0) * T::default_epsilon());
+        let tau2 = self.f[(0, 1)] * self.f[(0, 1)];
+        Vector3::new(c, c / tau2, c / (tau2 * tau2))
+    }
+
+    /// Prediction over the nominal step; see [`Self::predict_dt`].
+    pub fn predict(&mut self) -> Result<Prediction, KalmanError> {
         let (f, q) = (self.f, self.q);
         self.predict_with(&f, &q)
     }
 
-    /// Prediction over `dt` seconds.
-    pub fn predict_dt(&mut self, dt: T) -> Result<(), KalmanError> {
+    /// Prediction over `dt` seconds (any length: a long one is guarded, see [`Prediction::variance_limited`]).
+    /// Refused, nothing changed, for a non-positive or non-finite `dt` or when the step overflows.
+    pub fn predict_dt(&mut self, dt: T) -> Result<Prediction, KalmanError> {
         let (f, q) = self.axis_matrices(dt)?;
         self.predict_with(&f, &q)
     }
@@ -338,7 +364,7 @@ impl<T: RealField + Copy> PositionFilter<T> {
         if !(z.x.is_finite() && z.y.is_finite()) {
             return Err(KalmanError::NonFiniteInput);
         }
-        self.predict()?;
+        let _ = self.predict()?;
         self.update(z, None)
     }
 

@@ -117,7 +117,8 @@ pub struct GpsConfig<T> {
     pub initial_sigma: [T; 2],
     /// Gate on the NIS of each fix (`None`: accept all).
     pub gate: Option<Confidence>,
-    /// A gap between fixes longer than this (s) restarts the filter at the new fix.
+    /// A gap between fixes longer than this (s), forwards or backwards (a receiver clock jump, a bogus first
+    /// time), restarts the filter at the new fix; a smaller step back, or a repeated time, is refused.
     pub max_gap: T,
     /// After this many consecutive gated fixes, restart at the next fix (the vehicle really moved).
     pub max_consecutive_rejects: u8,
@@ -157,6 +158,8 @@ pub struct GpsEstimate<T> {
     pub gated: bool,
     /// The filter (re)started at this fix.
     pub restarted: bool,
+    /// The restart was caused by the time going back by more than [`GpsConfig::max_gap`] (a clock jump).
+    pub time_jump: bool,
 }
 
 /// Smooths GPS fixes arriving at irregular times with the constant-acceleration model (north/east).
@@ -216,7 +219,12 @@ impl<T: RealField + Copy> GpsSmoother<T> {
     }
 
     /// Processes one fix. Refused, nothing changed: a non-finite fix or |lat| ≥ 90° (`NonFiniteInput`), a time not
-    /// after the previous fix (`InvalidTimeStep`), or a numerical failure of the filter.
+    /// after the previous fix but within [`GpsConfig::max_gap`] of it (`InvalidTimeStep`: out of order or
+    /// repeated), or a numerical failure of the filter. A time more than `max_gap` before the previous fix restarts
+    /// the filter there ([`GpsEstimate::time_jump`]), so a clock jump or a bogus time costs one fix, not the rest.
+    ///
+    /// Times are used as differences of `T`: with `f32` pass times since the start of the session, not since an
+    /// epoch (at t = 10⁹ s an f32 time is quantised to 64 s).
     pub fn push(&mut self, fix: GpsFix<T>) -> Result<GpsEstimate<T>, KalmanError> {
         if !fix.t.is_finite() {
             return Err(KalmanError::NonFiniteInput);
@@ -233,16 +241,17 @@ impl<T: RealField + Copy> GpsSmoother<T> {
         let dt = match self.last_t {
             Some(t0) => {
                 let dt = fix.t - t0;
-                if !dt.is_finite() || dt <= T::zero() {
+                if !dt.is_finite() || (dt <= T::zero() && -dt <= self.config.max_gap) {
                     return Err(KalmanError::InvalidTimeStep);
                 }
                 Some(dt)
             }
             None => None,
         };
+        let time_jump = dt.is_some_and(|dt| dt < T::zero());
         let restart = match dt {
             None => true,
-            Some(dt) => dt > self.config.max_gap || self.rejects >= self.config.max_consecutive_rejects,
+            Some(dt) => time_jump || dt > self.config.max_gap || self.rejects >= self.config.max_consecutive_rejects,
         };
         let mut next = self.filter;
         let (nis, gated) = if restart {
@@ -254,7 +263,7 @@ impl<T: RealField + Copy> GpsSmoother<T> {
             )?;
             (T::zero(), false)
         } else {
-            next.predict_dt(dt.unwrap_or_else(T::one))?;
+            let _ = next.predict_dt(dt.unwrap_or_else(T::one))?;
             let info = next.update(z, self.config.gate.and_then(|c| Gate::chi_square(2, c)))?;
             (info.nis, info.gated)
         };
@@ -274,6 +283,7 @@ impl<T: RealField + Copy> GpsSmoother<T> {
             nis,
             gated,
             restarted: restart,
+            time_jump,
         })
     }
 }

@@ -52,9 +52,11 @@ pub mod linear;
 pub mod rts;
 pub mod scalar;
 
-pub use ca::{ca_transition, position_h, seed_transition, white_noise_jerk_q, CaConfig, PositionFilter, ProcessModel};
+pub use ca::{
+    ca_transition, position_h, seed_transition, white_noise_jerk_q, CaConfig, PositionFilter, Prediction, ProcessModel,
+};
 pub use gate::{chi_square_quantile, Confidence, Gate, CHI_SQUARE_95, CHI_SQUARE_99};
 pub use gps::{GeodeticOrigin, GpsConfig, GpsEstimate, GpsFix, GpsSmoother};
-pub use linear::{CovarianceUpdate, Estimate, KalmanError, KalmanFilter, UpdateInfo};
+pub use linear::{is_positive_semidefinite, CovarianceUpdate, Estimate, KalmanError, KalmanFilter, UpdateInfo};
 pub use rts::{rts_smooth, RtsEntry};
 pub use scalar::{Axis3, ScalarKalman, ScalarPreset, SEED_INITIAL_P};

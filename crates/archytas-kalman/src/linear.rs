@@ -23,6 +23,9 @@ pub enum KalmanError {
     InvalidParameter,
     /// Slices given to the smoother have different lengths or are empty.
     LengthMismatch,
+    /// A process noise covariance Q is not symmetric positive semidefinite (beyond rounding): it would remove
+    /// uncertainty in a prediction and can drive P indefinite.
+    NotPositiveSemidefinite,
 }
 
 impl core::fmt::Display for KalmanError {
@@ -34,6 +37,7 @@ impl core::fmt::Display for KalmanError {
             Self::InvalidTimeStep => "time step not positive and finite",
             Self::InvalidParameter => "invalid model parameter",
             Self::LengthMismatch => "slice lengths differ or are empty",
+            Self::NotPositiveSemidefinite => "process noise not positive semidefinite",
         };
         f.write_str(s)
     }
@@ -119,11 +123,33 @@ pub(crate) fn cholesky<T: RealField + Copy, const M: usize>(
     }
 }
 
+/// True when the symmetric part of `m` is positive semidefinite up to rounding: its Cholesky factorisation
+/// succeeds after adding δ·I, δ = N·√ε·max|mᵢᵢ| + ε³ (so that a zero matrix passes).
+///
+/// The one home of the semidefiniteness check (process noise Q, predicted covariance P⁻). A matrix with an
+/// eigenvalue below −δ fails; rank-deficient PSD matrices (a zero row, a rank-1 Q) pass. Costs one N×N Cholesky.
+pub fn is_positive_semidefinite<T: RealField + Copy, const N: usize>(m: &SMatrix<T, N, N>) -> bool {
+    if !all_finite(m) {
+        return false;
+    }
+    let max_diag = m.diagonal().iter().fold(T::zero(), |a, d| a.max(d.abs()));
+    let n: T = nalgebra::convert(N as f64);
+    let delta = n * T::default_epsilon().sqrt() * max_diag + tiny::<T>();
+    let shifted = symmetrise(m) + SMatrix::<T, N, N>::identity() * delta;
+    cholesky(shifted).is_ok()
+}
+
+/// ε³ (f32: 1.7e-21, f64: 1.1e-47): positive and normal in both, the floor of the PSD test's shift.
+fn tiny<T: RealField + Copy>() -> T {
+    let e = T::default_epsilon();
+    e * e * e
+}
+
 impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
     /// A filter starting from mean `x0` and covariance `p0` (symmetrised), Joseph-form updates.
     ///
     /// Refused with [`KalmanError::NonFiniteInput`] if either holds a NaN or infinity, and with
-    /// [`KalmanError::InvalidParameter`] if a variance on the diagonal of `p0` is negative.
+    /// [`KalmanError::InvalidParameter`] if `p0` is not positive semidefinite ([`is_positive_semidefinite`]).
     pub fn new(x0: SVector<T, N>, p0: SMatrix<T, N, N>) -> Result<Self, KalmanError> {
         let mut kf = Self {
             x: SVector::zeros(),
@@ -180,7 +206,7 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
         if !all_finite(&x) || !all_finite(&p) {
             return Err(KalmanError::NonFiniteInput);
         }
-        if p.diagonal().iter().any(|d| *d < T::zero()) {
+        if !is_positive_semidefinite(&p) {
             return Err(KalmanError::InvalidParameter);
         }
         self.x = x;
@@ -191,13 +217,15 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
     /// Time update without control input: x⁻ = F x, P⁻ = F P Fᵀ + Q (seed §6, "predict").
     ///
     /// `q` must be symmetric positive semidefinite (it is symmetrised with P⁻). Refused, state unchanged, if `f` or
-    /// `q` is not finite ([`KalmanError::NonFiniteInput`]) or the result overflows ([`KalmanError::NonFiniteResult`]).
+    /// `q` is not finite ([`KalmanError::NonFiniteInput`]), the result overflows ([`KalmanError::NonFiniteResult`]),
+    /// `q` is not positive semidefinite ([`KalmanError::NotPositiveSemidefinite`], e.g. Q = −10·I) or P⁻ is not
+    /// ([`KalmanError::NotPositiveDefinite`]); see [`is_positive_semidefinite`].
     pub fn predict(&mut self, f: &SMatrix<T, N, N>, q: &SMatrix<T, N, N>) -> Result<(), KalmanError> {
         let x = mul(f, &self.x);
         let p = symmetrise(&add(&mul_nt(&mul(f, &self.p), f), q));
         // Every entry of F and Q reaches P⁻ through a product or a sum, and v·0 = NaN for v = ±∞, so a non-finite
         // input always shows in the result: inputs are only inspected to classify an error.
-        self.commit(x, p, || all_finite(f) & all_finite(q))
+        self.commit_prediction(x, p, q, || all_finite(f) & all_finite(q))
     }
 
     /// Time update with a control input u (seed eq. 7.1): x⁻ = F x + B u, P⁻ = F P Fᵀ + Q.
@@ -210,7 +238,59 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
     ) -> Result<(), KalmanError> {
         let x = mul(f, &self.x) + mul(b, u);
         let p = symmetrise(&add(&mul_nt(&mul(f, &self.p), f), q));
-        self.commit(x, p, || all_finite(f) & all_finite(q) & all_finite(b) & all_finite(u))
+        self.commit_prediction(x, p, q, || {
+            all_finite(f) & all_finite(q) & all_finite(b) & all_finite(u)
+        })
+    }
+
+    /// The guards of a time update, then [`Self::commit`]: Q must be positive semidefinite
+    /// ([`KalmanError::NotPositiveSemidefinite`]) and so must P⁻ ([`KalmanError::NotPositiveDefinite`]: a long
+    /// prediction whose covariance lost its definiteness to rounding). Nothing changes on error.
+    #[inline(always)]
+    fn commit_prediction(
+        &mut self,
+        x: SVector<T, N>,
+        p: SMatrix<T, N, N>,
+        q: &SMatrix<T, N, N>,
+        inputs_finite: impl FnOnce() -> bool,
+    ) -> Result<(), KalmanError> {
+        if !(all_finite(&x) & all_finite(&p)) {
+            return Err(classify(inputs_finite(), KalmanError::NonFiniteResult));
+        }
+        if !is_positive_semidefinite(q) {
+            return Err(KalmanError::NotPositiveSemidefinite);
+        }
+        if !is_positive_semidefinite(&p) {
+            return Err(KalmanError::NotPositiveDefinite);
+        }
+        self.commit(x, p, || true)
+    }
+
+    /// Limits every variance of P to at most `ceiling` (same units as P's diagonal) by the congruence
+    /// P ← D P Dᵀ, D = diag(min(1, √(ceilingᵢ / Pᵢᵢ))): correlations are kept, so P stays positive semidefinite.
+    /// Returns true when a variance was limited. A long prediction cannot be less certain than a "know-nothing"
+    /// prior, and a P far wider than the measurement noise loses its definiteness to rounding in the next update
+    /// (f32, 10⁵ s: variances of 5·10²² m² against 25 m²). Non-positive or non-finite ceilings are ignored.
+    pub fn limit_variances(&mut self, ceiling: &SVector<T, N>) -> bool {
+        let mut d = SVector::<T, N>::repeat(T::one());
+        let mut limited = false;
+        for ((di, pii), ci) in d.iter_mut().zip(self.p.diagonal().iter()).zip(ceiling.iter()) {
+            if ci.is_finite() && *ci > T::zero() && *pii > *ci {
+                *di = (*ci / *pii).sqrt();
+                limited = true;
+            }
+        }
+        if limited {
+            let mut p = SMatrix::from_fn(|i, j| self.p[(i, j)] * d[i] * d[j]);
+            // Exactly the ceiling on the limited diagonal entries (√ rounding aside).
+            for i in 0..N {
+                if d[i] < T::one() {
+                    p[(i, i)] = ceiling[i];
+                }
+            }
+            self.p = symmetrise(&p);
+        }
+        limited
     }
 
     /// Stores x and P if both are finite; otherwise reports whether an input (`inputs_finite` false) or the

@@ -49,16 +49,21 @@ pub struct ScalarKalman<T> {
 impl<T: Real> ScalarKalman<T> {
     /// A filter with noise variances `q`, `r`, initial estimate `x0` and variance `p0`.
     ///
-    /// `None` unless all are finite, `q`, `p0` ≥ 0 and `r` > 0 (so that p + r never vanishes).
+    /// `None` unless all are finite, `q`, `p0` ≥ 0 and `r` > 0 (so that p + r never vanishes), and the derived
+    /// quantities are finite too: the first step's p0 + q + r and the steady-state gain
+    /// ([`Self::steady_state_gain`]; q = f32::MAX overflows q² and gives NaN, and p + q would then overflow
+    /// in every later step, so such a filter would refuse every sample).
     pub fn new(q: T, r: T, x0: T, p0: T) -> Option<Self> {
         let ok = q.is_finite() && r.is_finite() && x0.is_finite() && p0.is_finite();
-        (ok && q >= T::ZERO && r > T::ZERO && p0 >= T::ZERO).then_some(Self {
+        let filter = Self {
             x: x0,
             p: p0,
             q,
             r,
             k: T::ZERO,
-        })
+        };
+        let derived_ok = (p0 + q + r).is_finite() && (q + r).is_finite() && filter.steady_state_gain().is_finite();
+        (ok && q >= T::ZERO && r > T::ZERO && p0 >= T::ZERO && derived_ok).then_some(filter)
     }
 
     /// One of the seed's presets, starting at `x0` with p = [`SEED_INITIAL_P`].

@@ -29,21 +29,45 @@ fn wilson_hilferty_matches_the_gate_table() {
     }
 }
 
-#[test]
-fn monte_carlo_nees_and_nis_stay_in_95_percent_bounds() {
-    // Constant-acceleration tracks simulated from the filter's own model: x₀ ~ N(x̂₀, P₀), w ~ N(0, Q), v ~ N(0, R).
+/// Standard-normal quantile z with P(Z > z) = `p`, by bisection on the complementary error function (libm).
+fn normal_upper_quantile(p: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0_f64, 40.0_f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if 0.5 * libm::erfc(mid / 2f64.sqrt()) > p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Probability that a consistent filter fails [`monte_carlo_check`] (all runs, steps and both statistics).
+const FALSE_ALARM: f64 = 1e-6;
+
+/// Monte Carlo NEES/NIS check of the 6-state constant-acceleration filter with one seed.
+///
+/// Constant-acceleration tracks are simulated from the filter's own model: x₀ ~ N(x̂₀, P₀), w ~ N(0, Q),
+/// v ~ N(0, R). At each step k the run average of the NEES times `runs` is χ²(runs·6) for a consistent filter
+/// (the runs are independent), and that of the NIS χ²(runs·2). Every one of the 2·steps per-step averages must lie in
+/// its two-sided interval at level α = FALSE_ALARM / (2·steps): by the union bound (which needs no independence
+/// between steps, whose errors are correlated) a consistent filter fails with probability at most FALSE_ALARM.
+/// The quantiles are Wilson–Hilferty's (relative error ≈ 10⁻³ at 600 dof, well inside the interval's width).
+/// The filter is given `r_belief`·R (1: the true model). Returns the per-step averages' extremes, or what failed.
+fn monte_carlo_check(seed: u64, r_belief: f64) -> Result<[(f64, f64); 2], String> {
     let (dt, psd, sigma) = (0.5, 0.5, 3.0);
     let f = ca_transition::<f64>(dt);
     let q = white_noise_jerk_q::<f64>(dt, psd);
     let h = position_h::<f64>();
-    let r = Matrix2::identity() * (sigma * sigma);
+    let r = Matrix2::identity() * (sigma * sigma * r_belief);
     let p0 = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from([100.0, 100.0, 4.0, 4.0, 1.0, 1.0]));
     let lq = Cholesky::new(q).unwrap().l();
     let lp0 = Cholesky::new(p0).unwrap().l();
     let (runs, steps) = (100, 80);
     let mut nees = vec![0.0; steps];
     let mut nis = vec![0.0; steps];
-    let mut rng = StdRng::seed_from_u64(2013);
+    let mut rng = StdRng::seed_from_u64(seed);
     for _ in 0..runs {
         let x_hat0 = SVector::<f64, 6>::from([10.0, -5.0, 1.0, 2.0, 0.0, 0.1]);
         let mut truth = x_hat0 + lp0 * normal_vec::<6>(&mut rng);
@@ -58,20 +82,47 @@ fn monte_carlo_nees_and_nis_stay_in_95_percent_bounds() {
             nis[k] += info.nis / runs as f64;
         }
     }
-    // Per-step run averages: runs·n·avg ~ χ²(runs·n); two-sided 95 % interval.
-    for (name, avg, n) in [("NEES", &nees, 6.0), ("NIS", &nis, 2.0)] {
+    let alpha = FALSE_ALARM / (2 * steps) as f64;
+    let z = normal_upper_quantile(alpha / 2.0);
+    let mut extremes = [(0.0, 0.0); 2];
+    for (i, (name, avg, n)) in [("NEES", &nees, 6.0), ("NIS", &nis, 2.0)].into_iter().enumerate() {
         let dof = runs as f64 * n;
-        let lo = chi2_quantile(dof, -1.959_964) / runs as f64;
-        let hi = chi2_quantile(dof, 1.959_964) / runs as f64;
-        let inside = avg.iter().filter(|v| (lo..=hi).contains(*v)).count();
-        assert!(
-            inside as f64 >= 0.9 * steps as f64,
-            "{name}: {inside}/{steps} steps in [{lo:.3}, {hi:.3}]"
-        );
-        // The grand mean averages over steps too, so its spread is at most that of one step's average.
-        let mean = avg.iter().sum::<f64>() / steps as f64;
-        assert!(mean > lo && mean < hi, "{name} mean {mean} not in [{lo}, {hi}]");
-        println!("{name}: mean {mean:.3} (expected {n}), {inside}/{steps} steps in [{lo:.3}, {hi:.3}]");
+        let lo = chi2_quantile(dof, -z) / runs as f64;
+        let hi = chi2_quantile(dof, z) / runs as f64;
+        let min = avg.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = avg.iter().copied().fold(0.0, f64::max);
+        if min < lo || max > hi {
+            return Err(format!(
+                "seed {seed}: {name} per-step averages span [{min:.3}, {max:.3}], bound [{lo:.3}, {hi:.3}]"
+            ));
+        }
+        extremes[i] = (min, max);
+    }
+    Ok(extremes)
+}
+
+#[test]
+fn monte_carlo_nees_and_nis_are_consistent() {
+    // Seeds: ARCHYTAS_MC_SEEDS=K checks seeds 0..K (e.g. 100), else one fixed seed.
+    let seeds: Vec<u64> = match std::env::var("ARCHYTAS_MC_SEEDS") {
+        Ok(k) => (0..k.parse::<u64>().expect("ARCHYTAS_MC_SEEDS is a count")).collect(),
+        Err(_) => vec![2013],
+    };
+    for seed in seeds {
+        let [(nees_lo, nees_hi), (nis_lo, nis_hi)] = monte_carlo_check(seed, 1.0).unwrap();
+        println!("seed {seed}: NEES in [{nees_lo:.3}, {nees_hi:.3}] (6), NIS in [{nis_lo:.3}, {nis_hi:.3}] (2)");
+    }
+}
+
+#[test]
+fn monte_carlo_check_rejects_a_filter_that_believes_r_is_halved() {
+    // The check's power: with the filter's R at half the true R (σ 2.1 m instead of 3 m) it fails on every seed
+    // tried, although its false-alarm probability is 10⁻⁶. z for α = 10⁻⁶/160/2 is 5.81.
+    let z = normal_upper_quantile(FALSE_ALARM / 160.0 / 2.0);
+    assert!((z - 5.81).abs() < 0.01, "z = {z}");
+    for seed in [2013, 1, 2] {
+        let err = monte_carlo_check(seed, 0.5).unwrap_err();
+        println!("{err}");
     }
 }
 
