@@ -73,6 +73,10 @@ pub mod status {
     pub const REJECTED: u8 = 8;
     /// The loop overran (dt > 2 periods).
     pub const OVERRUN: u8 = 16;
+    /// A chip's configuration did not read back ([`crate::imu::configured`], checked at 10 Hz and
+    /// after any failure): it lost power or rebooted, or does not answer. The sample is skipped and
+    /// the chips are re-initialised; the bit stays set, loop after loop, until that succeeds.
+    pub const REINIT: u8 = 32;
 }
 
 /// Loop period, µs (50 Hz, seed §5).
@@ -288,8 +292,14 @@ impl<F: Estimator<f32>> App<F> {
             b.probe.mark(marks::COMPASS_END);
         }
         st |= self.read_gyro_accel(&mut b.i2c);
+        // A power-cycled chip reads as valid zeros: check the configuration at 10 Hz and after
+        // any failure, and re-initialise when it is lost (the chips come back configured).
+        if (st != 0 || self.counter == 0) && !imu::configured(&mut b.i2c) {
+            st |= status::REINIT;
+            let _ = imu::init(&mut b.i2c);
+        }
         b.probe.mark(marks::READ_DONE);
-        if st & (status::GYRO_FAIL | status::ACCEL_FAIL) == 0 {
+        if st & (status::GYRO_FAIL | status::ACCEL_FAIL | status::REINIT) == 0 {
             let gyro = self.scaled(0, GYRO_RAD_PER_COUNT);
             let accel = self.scaled(3, ACC_MS2_PER_COUNT);
             let dt = elapsed as f32 * 1e-6;

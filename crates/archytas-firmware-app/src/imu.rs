@@ -16,44 +16,72 @@ pub const MAG_ADDR: u8 = 0x1E;
 /// L3GD20 WHO_AM_I value.
 pub const L3GD20_ID: u8 = 0xD4;
 
-/// Checks the gyro's WHO_AM_I and writes the seed's configuration (gyro 100 Hz / 2000 dps, accel
-/// 50 Hz ±8 g high resolution, i.e. 0x28 where the seed prints two writes 0x08 and 0x20,
-/// magnetometer continuous). On failure returns the address of the chip that did not answer.
+/// The seed's configuration as (address, register, value) triples, in program memory: gyro
+/// CTRL_REG1 = 0x0F (normal mode, 100 Hz), CTRL_REG4 = 0x20 (2000 dps); accelerometer
+/// CTRL_REG1_A = 0x47 (50 Hz), CTRL_REG4_A = 0x28 (±8 g high resolution, where the seed prints two
+/// writes 0x08 and 0x20); magnetometer MR_REG_M = 0x00 (continuous). [`init`] writes it and
+/// [`configured`] reads it back. Every register differs from its power-on value, so a chip that
+/// lost power (or rebooted) fails [`configured`].
+fn config() -> crate::pgm::PStr {
+    crate::pstr!(b"\x6B\x20\x0F\x6B\x23\x20\x19\x20\x47\x19\x23\x28\x1E\x02\x00")
+}
+
+/// Checks the gyro's WHO_AM_I and writes the seed's configuration ([`config`]). On failure
+/// returns the address of the chip that did not answer (or, for the gyro, answered with another
+/// WHO_AM_I).
 #[inline(never)]
 pub fn init<I: I2c>(i2c: &mut I) -> Result<(), u8> {
     let mut id = [0u8];
     if i2c.write_read(GYRO_ADDR, &[0x0F], &mut id).is_err() || id[0] != L3GD20_ID {
         return Err(GYRO_ADDR);
     }
-    w(i2c, GYRO_ADDR, 0x20, 0x0F)?;
-    w(i2c, GYRO_ADDR, 0x23, 0x20)?;
-    w(i2c, ACC_ADDR, 0x20, 0x47)?;
-    w(i2c, ACC_ADDR, 0x23, 0x28)?;
-    w(i2c, MAG_ADDR, 0x02, 0x00)
+    let c = config();
+    for k in 0..5 {
+        let addr = c.byte(3 * k);
+        i2c.write(addr, &[c.byte(3 * k + 1), c.byte(3 * k + 2)])
+            .map_err(|_| addr)?;
+    }
+    Ok(())
 }
 
+/// Whether every register of [`config`] reads back as written: false after a chip lost power or
+/// rebooted (its registers are back at their power-on values), or when a read fails. Five
+/// one-byte reads (≈ 0.6 ms at 400 kHz).
 #[inline(never)]
-fn w<I: I2c>(i2c: &mut I, addr: u8, reg: u8, val: u8) -> Result<(), u8> {
-    i2c.write(addr, &[reg, val]).map_err(|_| addr)
+pub fn configured<I: I2c>(i2c: &mut I) -> bool {
+    let c = config();
+    (0..5).all(|k| {
+        let mut v = [0u8];
+        i2c.write_read(c.byte(3 * k), &[c.byte(3 * k + 1)], &mut v).is_ok() && v[0] == c.byte(3 * k + 2)
+    })
 }
 
 /// Reads the three outputs of the chip at `addr` into `out` (x, y, z counts): gyro 70 mdps per
 /// count; accelerometer 12-bit right-justified, 4 mg per count; magnetometer from the DLHC's
-/// X, Z, Y big-endian registers. `false` if the bus transaction failed.
+/// X, Z, Y big-endian registers. `false` if the bus transaction failed, or if the gyro's STATUS_REG
+/// (read in the same transaction) says no new data since the last read (ZYXDA clear: at 100 Hz a
+/// powered gyro always has one for the 50 Hz loop; a chip that lost power never does).
 #[inline(never)]
 pub fn read<I: I2c>(i2c: &mut I, addr: u8, out: &mut [i16]) -> bool {
-    let mut b = [0u8; 6];
+    // Gyro and accelerometer: STATUS (0x27) then OUT_X_L..OUT_Z_H (auto-increment); magnetometer:
+    // OUT_X_H_M..OUT_Y_L_M (0x03..0x08) then SR_REG_M.
+    let mut b = [0u8; 7];
     let mag = addr == MAG_ADDR;
-    let reg = if mag { 0x03 } else { 0x28 | 0x80 };
+    let reg = if mag { 0x03 } else { 0x27 | 0x80 };
     if i2c.write_read(addr, &[reg], &mut b).is_err() {
         return false;
     }
-    if mag {
-        // X, Z, Y big-endian → X, Y, Z little-endian.
-        b = [b[1], b[0], b[5], b[4], b[3], b[2]];
+    if addr == GYRO_ADDR && b[0] & 0x08 == 0 {
+        return false;
     }
+    let d = if mag {
+        // X, Z, Y big-endian → X, Y, Z little-endian.
+        [b[1], b[0], b[5], b[4], b[3], b[2]]
+    } else {
+        [b[1], b[2], b[3], b[4], b[5], b[6]]
+    };
     let shift = if addr == ACC_ADDR { 4 } else { 0 };
-    for (o, p) in out.iter_mut().zip(b.chunks_exact(2)) {
+    for (o, p) in out.iter_mut().zip(d.chunks_exact(2)) {
         *o = i16::from_le_bytes([p[0], p[1]]) >> shift;
     }
     true

@@ -170,11 +170,12 @@ fn boot_calibrates_and_runs_at_50_hz_with_the_mag_at_10_hz() {
         assert!(ang(l)[2].is_finite());
     }
     // Reads of the magnetometer data: one per fifth loop (the model counts latched samples, so
-    // check the bus instead: every loop reads gyro + accel, every fifth also the magnetometer).
+    // check the bus instead: every loop reads gyro + accel, every fifth also the magnetometer and
+    // the five configuration registers).
     let _ = mag_before;
     let before = world.borrow().transaction_count();
     rig.loops(10);
-    assert_eq!(world.borrow().transaction_count() - before, 10 * 2 + 2);
+    assert_eq!(world.borrow().transaction_count() - before, 10 * 2 + 2 * (1 + 5));
 }
 
 #[test]
@@ -308,7 +309,8 @@ fn output_modes_and_bus_faults_are_reported_and_survived() {
 
     world.borrow_mut().devices_mut().gyro.faults_mut().absent = true;
     let l = rig.loops(10);
-    assert!(l.iter().all(|l| l.ends_with(",ST:1")), "{l:?}");
+    let absent = format!(",ST:{}", status::GYRO_FAIL | status::REINIT);
+    assert!(l.iter().all(|l| l.ends_with(&absent)), "{l:?}");
     world.borrow_mut().devices_mut().gyro.faults_mut().absent = false;
     world.borrow_mut().devices_mut().mag.faults_mut().nack_address = 1;
     let l = rig.loops(10);

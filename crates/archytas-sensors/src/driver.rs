@@ -788,7 +788,9 @@ macro_rules! define_drivers {
                 r
             }
 
-            $($asy)? fn configure_chips<D: $DelayTrait>(&mut self, delay: &mut D) -> Result<(), Error<I2C::Error>> {
+            /// Writes the settings to the three chips (all registers), without waiting.
+            #[inline(never)]
+            $($asy)? fn write_settings(&mut self) -> Result<(), Error<I2C::Error>> {
                 let s = self.settings;
                 // Validate everything before touching the bus.
                 s.accel.registers(self.accel.chip).ok_or(Error::InvalidInput)?;
@@ -797,7 +799,12 @@ macro_rules! define_drivers {
                 // The caches follow every write that went through, also when a later one fails.
                 io!(apply_gyro(&mut self.i2c, &mut self.gyro, s.gyro, true))?;
                 io!(apply_accel(&mut self.i2c, &mut self.accel, s.accel, true))?;
-                io!(apply_mag(&mut self.i2c, &mut self.mag, s.mag, true))?;
+                io!(apply_mag(&mut self.i2c, &mut self.mag, s.mag, true))
+            }
+
+            $($asy)? fn configure_chips<D: $DelayTrait>(&mut self, delay: &mut D) -> Result<(), Error<I2C::Error>> {
+                let s = self.settings;
+                io!(self.write_settings())?;
 
                 let mut wait = 0;
                 if s.gyro.power != GyroPower::PowerDown {
@@ -813,12 +820,42 @@ macro_rules! define_drivers {
                 Ok(())
             }
 
-            /// Reads the three sensors back to back (gyro, accelerometer, magnetometer: three auto-increment
-            /// reads of six bytes) and returns the counts as read, chip axes.
+            /// Reads back the register of each chip that says it is measuring (gyro CTRL_REG1, accelerometer
+            /// CTRL_REG1_A, magnetometer MR_REG_M: three one-byte reads) and compares it with the cache. A chip
+            /// that lost power or rebooted has its power-on value there (powered down, asleep): then the
+            /// settings are written to all three chips again and the answer is [`Error::Reinitialised`]. (A setting equal
+            /// to the power-on value, i.e. a chip deliberately powered down, cannot be told apart.)
+            #[inline(never)]
+            $($asy)? fn verify(&mut self) -> Result<(), Error<I2C::Error>> {
+                let (g, a, m) = (&self.gyro, &self.accel, &self.mag);
+                let checks = [
+                    (Sensor::Gyro, g.address, gyro_reg::CTRL_REG1, g.ctrl1),
+                    (Sensor::Accel, a.address, accel_reg::CTRL_REG1_A, a.ctrl1),
+                    (Sensor::Mag, m.address, mag_reg::MR_REG_M, m.mr),
+                ];
+                for (sensor, address, reg, expected) in checks {
+                    if io!(read_reg(&mut self.i2c, address, reg))? != expected {
+                        // The settings again, as `init` writes them (the turn-on wait is the caller's).
+                        io!(self.write_settings())?;
+                        return Err(Error::Reinitialised(sensor));
+                    }
+                }
+                Ok(())
+            }
+
+            /// Checks that the chips still hold their settings (see [`Error::Reinitialised`]: three one-byte
+            /// reads, about half the bus time of the data), then reads the three sensors back to back (gyro,
+            /// accelerometer, magnetometer: three auto-increment reads of six bytes) and returns the counts as
+            /// read, chip axes.
+            ///
+            /// The drivers have no timeout of their own: the bus implementation must time out a blocked bus
+            /// (a line held low, a device stretching the clock forever) and return an error, which arrives
+            /// here as [`Error::Bus`]; the next call tries again.
             pub $($asy)? fn read_raw(&mut self) -> Result<RawSample, Error<I2C::Error>> {
                 if self.info.is_none() {
                     return Err(Error::NotDetected(Sensor::Gyro));
                 }
+                io!(self.verify())?;
                 // Bytes only: the scales are applied by `read` from the cached `Scales`.
                 let mut b = [0u8; 6];
                 let reg = gyro_reg::OUT_X_L | gyro_reg::AUTO_INCREMENT;

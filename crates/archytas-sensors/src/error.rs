@@ -31,4 +31,11 @@ pub enum Error<E> {
     NotDetected(Sensor),
     /// The requested setting does not exist on this chip (e.g. ±16 g on an LSM303DLH).
     InvalidInput,
+    /// [`MinImu9::read`](crate::MinImu9::read) found this chip's control register (the first one checked that
+    /// differed) no longer holding the driver's setting: the chip lost power or rebooted, and its registers are
+    /// back at their power-on values, so its outputs would read as valid zeros. The driver has written its
+    /// cached settings to all three chips again; the sample was discarded. Reads succeed again from the next
+    /// call; the gyro's outputs settle within its turn-on time
+    /// ([`GYRO_TURN_ON_PERIODS`](crate::GYRO_TURN_ON_PERIODS) periods, ≈ 63 ms at 95 Hz).
+    Reinitialised(Sensor),
 }

@@ -12,6 +12,13 @@
 //! constructor does no I/O and cannot fail, `init()` talks to the chip, control registers are cached (no
 //! read-modify-write over the bus; a failed write leaves the cache as the chip has it), errors are
 //! [`Error<E>`] with the bus error in [`Error::Bus`], and delays are passed in where a turn-on time matters.
+//!
+//! **Bus contract.** The drivers have no timeout of their own: the `I2c` implementation must bound every
+//! transaction (a line held low, a device stretching the clock forever) and return an error, which reaches
+//! the caller as [`Error::Bus`]; every call can then simply be retried. A chip that lost power or rebooted
+//! mid-run is noticed by [`MinImu9::read`] (its control registers no longer hold the settings), re-initialised,
+//! and reported as [`Error::Reinitialised`].
+//!
 //! The async drivers (feature `async`) are in `archytas_sensors::asynch`, with the same names and methods, generated from the
 //! same source; the blocking ones stay available.
 //!

@@ -60,7 +60,8 @@ fn v2_init_transaction_count() {
     imu.init(&mut NoDelay).unwrap();
     assert_eq!(world.borrow().transaction_count(), V2_INIT_TRANSACTIONS);
     imu.read().unwrap();
-    assert_eq!(world.borrow().transaction_count(), V2_INIT_TRANSACTIONS + 3);
+    // The configuration check (three one-byte reads), then the three data reads.
+    assert_eq!(world.borrow().transaction_count(), V2_INIT_TRANSACTIONS + 6);
 }
 
 #[test]
@@ -101,7 +102,8 @@ fn nack_at_every_init_step_is_typed_by_step() {
 
 #[test]
 fn error_at_every_read_step_then_recovery() {
-    for step in 0..3 {
+    // Steps 0..3: the configuration check; 3..6: the data reads.
+    for step in 0..6 {
         let world = RefCell::new(SimBus::new(MinImu9Sim::v1(
             archytas_sensors::sim::SimMagChip::Lsm303dlm,
         )));

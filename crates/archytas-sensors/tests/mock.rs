@@ -395,10 +395,20 @@ fn v2_seed_writes() -> Vec<T> {
     ]
 }
 
+/// The configuration check of every `read`: gyro CTRL_REG1, accelerometer CTRL_REG1_A, magnetometer MR_REG_M.
+fn v2_verify() -> Vec<T> {
+    vec![
+        T::write_read(0x6B, vec![0x20], vec![0x0F]),
+        T::write_read(0x19, vec![0x20], vec![0x47]),
+        T::write_read(MAG, vec![0x02], vec![0x00]),
+    ]
+}
+
 #[test]
 fn board_v2_init_and_read() {
     let mut expect = v2_detection();
     expect.extend(v2_seed_writes());
+    expect.extend(v2_verify());
     expect.extend([
         T::write_read(0x6B, vec![0xA8], vec![0xE8, 0x03, 0, 0, 0, 0]),
         T::write_read(0x19, vec![0xA8], vec![0, 0, 0, 0, 0x60, 0xF0]),
@@ -527,6 +537,7 @@ mod asynchronous {
     fn async_board_does_the_same_transactions() {
         let mut expect = v2_detection();
         expect.extend(v2_seed_writes());
+        expect.extend(v2_verify());
         expect.push(T::write_read(0x6B, vec![0xA8], vec![0xE8, 0x03, 0, 0, 0, 0]));
         expect.push(T::write_read(0x19, vec![0xA8], vec![0, 0, 0, 0, 0x60, 0xF0]));
         expect.push(T::write_read(MAG, vec![0x03], vec![0; 6]));

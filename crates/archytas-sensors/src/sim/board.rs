@@ -69,6 +69,16 @@ impl MinImu9Sim {
     }
 }
 
+impl MinImu9Sim {
+    /// The board loses power and comes back: each chip [`power_cycle`](L3gSim::power_cycle)s (registers at their
+    /// power-on values, outputs 0), as after a brown-out or a loose supply wire.
+    pub fn power_cycle(&mut self) {
+        self.gyro.power_cycle();
+        self.accel.power_cycle();
+        self.mag.power_cycle();
+    }
+}
+
 impl Targets for MinImu9Sim {
     fn target(&mut self, address: u8) -> Option<&mut dyn TwiTarget> {
         if self.gyro.address() == address {

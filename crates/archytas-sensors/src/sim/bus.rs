@@ -17,6 +17,9 @@ pub enum SimBusError {
     ArbitrationLoss,
     /// Injected bus error (misplaced START/STOP).
     Bus,
+    /// The bus is stuck (a device holds SDA or SCL low, see [`SimBus::set_stuck`]): the transaction timed out,
+    /// as the [`I2c`] contract of this crate's drivers requires of a real bus implementation.
+    Timeout,
 }
 
 impl embedded_hal::i2c::Error for SimBusError {
@@ -26,6 +29,7 @@ impl embedded_hal::i2c::Error for SimBusError {
             SimBusError::NoAcknowledgeData => ErrorKind::NoAcknowledge(NoAcknowledgeSource::Data),
             SimBusError::ArbitrationLoss => ErrorKind::ArbitrationLoss,
             SimBusError::Bus => ErrorKind::Bus,
+            SimBusError::Timeout => ErrorKind::Other,
         }
     }
 }
@@ -39,6 +43,7 @@ impl embedded_hal::i2c::Error for SimBusError {
 pub struct SimBus<D> {
     devices: D,
     fail_in: Option<(u32, SimBusError)>,
+    stuck: bool,
     transactions: u32,
 }
 
@@ -48,6 +53,7 @@ impl<D: Targets> SimBus<D> {
         Self {
             devices,
             fail_in: None,
+            stuck: false,
             transactions: 0,
         }
     }
@@ -78,6 +84,12 @@ impl<D: Targets> SimBus<D> {
         self.fail_in = Some((n, error));
     }
 
+    /// While `stuck`, every transaction fails with [`SimBusError::Timeout`] before any byte reaches a device (a
+    /// line held low: a real bus implementation must time out rather than hang).
+    pub fn set_stuck(&mut self, stuck: bool) {
+        self.stuck = stuck;
+    }
+
     /// Whether an injected transaction failure is still pending.
     pub fn failure_pending(&self) -> bool {
         self.fail_in.is_some()
@@ -90,6 +102,9 @@ impl<D: Targets> SimBus<D> {
 
     fn run(&mut self, address: u8, operations: &mut [Operation<'_>]) -> Result<(), SimBusError> {
         self.transactions = self.transactions.wrapping_add(1);
+        if self.stuck {
+            return Err(SimBusError::Timeout);
+        }
         if let Some((n, error)) = self.fail_in {
             if n == 0 {
                 self.fail_in = None;

@@ -58,6 +58,15 @@ impl ChipCore {
         }
     }
 
+    /// Power lost and back: registers at their power-on values, outputs 0, pointer reset (the stimulus and
+    /// the injected faults stay: they are the world, not the chip).
+    pub(crate) fn power_cycle(&mut self) {
+        self.reset_registers();
+        self.out = [0; 3];
+        self.raw_override = None;
+        self.pointer = Pointer::new(self.pointer.mode());
+    }
+
     /// The value of register `reg` in the register file.
     pub(crate) fn reg(&self, reg: u8) -> u8 {
         self.regs[reg as usize]
@@ -158,7 +167,8 @@ impl<M: RegisterMap> TwiTarget for M {
 
     fn on_read(&mut self) -> u8 {
         let reg = self.core_mut().pointer.next();
-        self.read_register(reg)
+        let value = self.read_register(reg);
+        self.core_mut().faults.filter_read(reg, value)
     }
 
     fn on_stop(&mut self) {}

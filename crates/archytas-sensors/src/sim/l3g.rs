@@ -160,6 +160,13 @@ impl L3gSim {
         matches!(reg, 0x20..=0x25 | 0x2E | 0x30 | 0x32..=0x38) || (reg == LOW_ODR && self.chip == SimGyroChip::L3gd20h)
     }
 
+    /// The chip loses power and comes back: registers at their power-on values (powered down / asleep), outputs
+    /// and status cleared. The stimulus and the injected faults stay.
+    pub fn power_cycle(&mut self) {
+        self.core.power_cycle();
+        self.status = AxisStatus::default();
+    }
+
     /// Device faults to inject.
     pub fn faults_mut(&mut self) -> &mut DeviceFaults {
         self.core.faults_mut()

@@ -171,6 +171,13 @@ impl Lsm303AccelSim {
         }
     }
 
+    /// The chip loses power and comes back: registers at their power-on values (powered down / asleep), outputs
+    /// and status cleared. The stimulus and the injected faults stay.
+    pub fn power_cycle(&mut self) {
+        self.core.power_cycle();
+        self.status = AxisStatus::default();
+    }
+
     /// Device faults to inject.
     pub fn faults_mut(&mut self) -> &mut DeviceFaults {
         self.core.faults_mut()

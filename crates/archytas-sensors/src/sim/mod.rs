@@ -174,6 +174,12 @@ pub struct DeviceFaults {
     pub nack_data: u8,
     /// ACK this many written bytes normally before the `nack_data` counter starts to apply.
     pub nack_data_after: u8,
+    /// Answer this many upcoming read bytes with garbage (a fixed pseudo-random sequence) instead of the
+    /// register's value (a glitching line, a device out of sync).
+    pub garbage_reads: u8,
+    /// While set, register 0x0F (the gyro's WHO_AM_I, the magnetometer's WHO_AM_I_M) reads this value: a
+    /// different chip at the address.
+    pub who_am_i: Option<u8>,
 }
 
 impl DeviceFaults {
@@ -187,6 +193,18 @@ impl DeviceFaults {
             return false;
         }
         true
+    }
+
+    /// What a read of register `reg` returns instead of `value` (consumes one garbage count if any).
+    pub(crate) fn filter_read(&mut self, reg: u8, value: u8) -> u8 {
+        if self.garbage_reads > 0 {
+            self.garbage_reads -= 1;
+            return self.garbage_reads.wrapping_mul(151).wrapping_add(0x5A);
+        }
+        match self.who_am_i {
+            Some(id) if reg == 0x0F => id,
+            _ => value,
+        }
     }
 
     /// Whether the next written byte is ACKed (consumes one count if not).
@@ -229,6 +247,10 @@ impl Pointer {
             increment: false,
             expect_sub_address: false,
         }
+    }
+
+    pub(crate) const fn mode(&self) -> Increment {
+        self.mode
     }
 
     pub(crate) fn start(&mut self, read: bool) {
