@@ -35,25 +35,36 @@ pub fn init<I: I2c>(i2c: &mut I) -> Result<(), u8> {
     if i2c.write_read(GYRO_ADDR, &[0x0F], &mut id).is_err() || id[0] != L3GD20_ID {
         return Err(GYRO_ADDR);
     }
-    let c = config();
-    for k in 0..5 {
-        let addr = c.byte(3 * k);
-        i2c.write(addr, &[c.byte(3 * k + 1), c.byte(3 * k + 2)])
-            .map_err(|_| addr)?;
-    }
-    Ok(())
+    each_config(i2c, true)
 }
 
 /// Whether every register of [`config`] reads back as written: false after a chip lost power or
 /// rebooted (its registers are back at their power-on values), or when a read fails. Five
 /// one-byte reads (≈ 0.6 ms at 400 kHz).
-#[inline(never)]
 pub fn configured<I: I2c>(i2c: &mut I) -> bool {
+    each_config(i2c, false).is_ok()
+}
+
+/// Writes (`write`) or reads back and compares each (address, register, value) of [`config`];
+/// the address of the first that failed. One loop for both keeps the flash cost down.
+#[inline(never)]
+fn each_config<I: I2c>(i2c: &mut I, write: bool) -> Result<(), u8> {
     let c = config();
-    (0..5).all(|k| {
-        let mut v = [0u8];
-        i2c.write_read(c.byte(3 * k), &[c.byte(3 * k + 1)], &mut v).is_ok() && v[0] == c.byte(3 * k + 2)
-    })
+    let mut i = 0;
+    while i < c.len() {
+        let (addr, reg, val) = (c.byte(i), c.byte(i + 1), c.byte(i + 2));
+        let ok = if write {
+            i2c.write(addr, &[reg, val]).is_ok()
+        } else {
+            let mut v = [0u8];
+            i2c.write_read(addr, &[reg], &mut v).is_ok() && v[0] == val
+        };
+        if !ok {
+            return Err(addr);
+        }
+        i += 3;
+    }
+    Ok(())
 }
 
 /// Reads the three outputs of the chip at `addr` into `out` (x, y, z counts): gyro 70 mdps per

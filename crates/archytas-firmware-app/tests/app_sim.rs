@@ -344,3 +344,106 @@ fn yaw_follows_a_turn() {
     let y = ang(l.last().unwrap())[2];
     assert!((y - 90.0).abs() < 2.0, "yaw {y} after a 90° turn");
 }
+
+/// The `ST:` value of a line (0 without the field).
+fn st(line: &str) -> u8 {
+    line.rsplit_once(",ST:").map_or(0, |(_, v)| v.parse().unwrap())
+}
+
+/// Issue 11, item 8: each bus fault through the simulated chips. The loop goes on at 50 Hz, `ST:`
+/// says what is wrong while it is, and clean readings (level, still: 0.00 0.00) resume after.
+#[test]
+fn bus_fault_campaign_is_reported_and_recovered() {
+    let world = RefCell::new(SimBus::new(MinImu9Sim::v2()));
+    let motion = RefCell::new(still());
+    let mut rig = Rig::new(&world, &motion, seed_profile_bytes());
+    rig.app.boot(&mut rig.board);
+    rig.loops(20);
+    let clean = |l: &[String]| l.iter().all(|l| l == "!ANG:0.00,0.00,0.00");
+    let recovered = |rig: &mut Rig, what: &str| {
+        // At most two loops to notice and re-initialise, then clean lines only.
+        let l = rig.loops(10);
+        assert!(clean(&l[2..]), "{what}: {l:?}");
+        l
+    };
+
+    // 1. The board loses power mid-run: before the fix the loop read valid-looking zeros, unflagged.
+    world.borrow_mut().devices_mut().power_cycle();
+    let l = recovered(&mut rig, "power cycle");
+    assert_eq!(st(&l[0]), status::GYRO_FAIL | status::REINIT, "{l:?}");
+
+    // 2. The accelerometer alone browns out (the gyro's STATUS cannot see it): found by the 10 Hz
+    //    configuration check within five loops; meanwhile the filter rejects its zero readings.
+    world.borrow_mut().devices_mut().accel.power_cycle();
+    let l = rig.loops(10);
+    let first = l
+        .iter()
+        .position(|l| st(l) & status::REINIT != 0)
+        .expect("accelerometer reset not noticed");
+    assert!(first < 5 && st(&l[first]) == status::REINIT, "{l:?}");
+    assert!(l[..first].iter().all(|l| st(l) & !status::REJECTED == 0), "{l:?}");
+    assert!(clean(&l[first + 1..]), "{l:?}");
+
+    // 3. The gyro vanishes for 50 loops and comes back power-cycled.
+    world.borrow_mut().devices_mut().gyro.faults_mut().absent = true;
+    let l = rig.loops(50);
+    assert!(l.iter().all(|l| st(l) == status::GYRO_FAIL | status::REINIT), "{l:?}");
+    world.borrow_mut().devices_mut().gyro.faults_mut().absent = false;
+    world.borrow_mut().devices_mut().gyro.power_cycle();
+    recovered(&mut rig, "gyro back");
+
+    // 4. A stuck bus (every transaction times out) for 30 loops.
+    world.borrow_mut().set_stuck(true);
+    let l = rig.loops(30);
+    let all_fail = status::GYRO_FAIL | status::ACCEL_FAIL | status::REINIT;
+    assert!(l.iter().all(|l| st(l) & all_fail == all_fail), "{l:?}");
+    world.borrow_mut().set_stuck(false);
+    recovered(&mut rig, "stuck bus");
+
+    // 5. Power cycle with another chip answering at the gyro's address (wrong WHO_AM_I): the
+    //    re-initialisation is refused, loop after loop, until the right chip answers.
+    world.borrow_mut().devices_mut().gyro.faults_mut().who_am_i = Some(0xD3);
+    world.borrow_mut().devices_mut().power_cycle();
+    let l = rig.loops(20);
+    assert!(l.iter().all(|l| st(l) & status::REINIT != 0), "{l:?}");
+    world.borrow_mut().devices_mut().gyro.faults_mut().who_am_i = None;
+    recovered(&mut rig, "right WHO_AM_I");
+    // 6. Garbage bytes: 1 to 30 read bytes of every chip garbled; reported or harmless, never stuck.
+    for n in 1..=30 {
+        for chip in 0..3 {
+            let mut w = world.borrow_mut();
+            let d = w.devices_mut();
+            let f = match chip {
+                0 => d.gyro.faults_mut(),
+                1 => d.accel.faults_mut(),
+                _ => d.mag.faults_mut(),
+            };
+            f.garbage_reads = n;
+        }
+        // Until every chip has sent its garbage (the magnetometer only every fifth loop).
+        let pending = |w: &World| {
+            let d = w.borrow();
+            let d = d.devices();
+            d.gyro.clone().faults_mut().garbage_reads
+                + d.accel.clone().faults_mut().garbage_reads
+                + d.mag.clone().faults_mut().garbage_reads
+        };
+        let mut loops = 0;
+        while pending(&world) > 0 {
+            let l = rig.loops(1);
+            assert_eq!(l.len(), 1);
+            loops += 1;
+            assert!(loops < 200, "garbage {n} never consumed");
+        }
+    }
+    // The raw readings are right again at once (AN mode: gyro, accel, magnetometer counts of the
+    // still board). The attitude is the filter's business: garbled gyro samples of up to
+    // 2000 °/s knock the seed's DCM out (issue 11 item 2, the filter crates), so it is printed only.
+    rig.board.serial.input.push_back(b'a');
+    let l = rig.loops(10);
+    assert!(
+        l[1..].iter().all(|l| l.contains(",AN:0,0,0,0,0,-250,") && st(l) == 0),
+        "{l:?}"
+    );
+    println!("after the garbage: {}", l.last().unwrap());
+}

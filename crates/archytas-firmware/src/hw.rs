@@ -222,7 +222,9 @@ fn USART_RX() {
 
 /// TWI master at 400 kHz implementing `embedded_hal::i2c::I2c`. Every wait has a timeout; a
 /// timeout or bus error releases the bus (nine SCL pulses and a STOP on the bare pins) and
-/// re-enables the TWI, so a stuck bus or an absent device never hangs the loop.
+/// re-enables the TWI, so a stuck bus or an absent device never hangs the loop. Every timeout
+/// (START, address, byte or STOP) is returned as `ErrorKind::Other`: the application sees it as a
+/// failed read (`ST:` bits) and re-initialises the chips once they answer again.
 pub struct Twi;
 
 /// TWBR for 400 kHz at 16 MHz: (F_CPU / f_scl − 16) / 2.
@@ -262,7 +264,9 @@ impl Twi {
         Ok(t.twsr().read().bits() & 0xF8)
     }
 
-    fn stop(&mut self) {
+    /// Sends a STOP and waits for it; a STOP that never completes (SCL held low) is a timeout,
+    /// like any other step: the bus is recovered and the transaction reports the error.
+    fn stop(&mut self) -> Result<(), ErrorKind> {
         let t = dp().TWI;
         t.twcr().write(|w| unsafe { w.bits(TWINT | TWEN | TWSTO) });
         let mut n = TIMEOUT_LOOPS;
@@ -270,9 +274,10 @@ impl Twi {
             n -= 1;
             if n == 0 {
                 self.recover();
-                return;
+                return Err(ErrorKind::Other);
             }
         }
+        Ok(())
     }
 
     /// Bus recovery: TWI off, clock SCL nine times (a slave holding SDA low finishes its byte),
@@ -372,12 +377,15 @@ impl Twi {
         Ok(())
     }
 
-    /// The STOP (or nothing after a timeout: the bus was recovered already).
+    /// The STOP (or nothing after a timeout: the bus was recovered already). A timeout anywhere,
+    /// the STOP included, reaches the caller as `ErrorKind::Other`: the drivers have no timeout of
+    /// their own and rely on this one (see `archytas_sensors`' bus contract).
     fn finish(&mut self, r: Result<(), ErrorKind>) -> Result<(), ErrorKind> {
-        if r != Err(ErrorKind::Other) {
-            self.stop();
+        if r == Err(ErrorKind::Other) {
+            return r;
         }
-        r
+        let s = self.stop();
+        r.and(s)
     }
 }
 
