@@ -73,8 +73,8 @@ pub mod status {
     pub const REJECTED: u8 = 8;
     /// The loop overran (dt > 2 periods).
     pub const OVERRUN: u8 = 16;
-    /// A chip's configuration did not read back ([`crate::imu::configured`], checked at 10 Hz and
-    /// after any failure): it lost power or rebooted, or does not answer. The sample is skipped and
+    /// A chip's configuration did not read back ([`crate::imu::configured`], checked at 10 Hz, in
+    /// a loop with any failure and in the one after): it lost power or rebooted, or does not answer. The sample is skipped and
     /// the chips are re-initialised; the bit stays set, loop after loop, until that succeeds.
     pub const REINIT: u8 = 32;
 }
@@ -129,6 +129,8 @@ pub struct App<F> {
     counter: u8,
     modes: u8,
     calibrating: bool,
+    /// The last loop had a failure: check the configuration again in this one.
+    unsure: bool,
     profile: MagProfile,
     cal: MagProfile,
     /// The attitude filter.
@@ -146,6 +148,7 @@ impl<F: Estimator<f32>> App<F> {
             counter: 0,
             modes: 0,
             calibrating: false,
+            unsure: false,
             profile: MagProfile::SEED,
             cal: MagProfile::SEED,
             filter,
@@ -294,7 +297,10 @@ impl<F: Estimator<f32>> App<F> {
         st |= self.read_gyro_accel(&mut b.i2c);
         // A power-cycled chip reads as valid zeros: check the configuration at 10 Hz and after
         // any failure, and re-initialise when it is lost (the chips come back configured).
-        if (st != 0 || self.counter == 0) && !imu::configured(&mut b.i2c) {
+        // A chip that was away comes back power-cycled: check in the loop after a failure too.
+        let check = st != 0 || self.counter == 0 || self.unsure;
+        self.unsure = st != 0;
+        if check && !imu::configured(&mut b.i2c) {
             st |= status::REINIT;
             let _ = imu::init(&mut b.i2c);
         }

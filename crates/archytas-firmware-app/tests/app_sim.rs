@@ -312,6 +312,8 @@ fn output_modes_and_bus_faults_are_reported_and_survived() {
     let absent = format!(",ST:{}", status::GYRO_FAIL | status::REINIT);
     assert!(l.iter().all(|l| l.ends_with(&absent)), "{l:?}");
     world.borrow_mut().devices_mut().gyro.faults_mut().absent = false;
+    // The loop after a failure checks the configuration (intact: nothing to report).
+    assert_eq!(rig.loops(1), ["!ANG:0.00,0.00,0.00"]);
     world.borrow_mut().devices_mut().mag.faults_mut().nack_address = 1;
     let l = rig.loops(10);
     assert_eq!(
