@@ -8,10 +8,11 @@ use archytas_math::Vector3;
 use proptest::prelude::*;
 
 proptest! {
-    /// Every sample seen maps into [−0.5, 0.5] per axis under the seed's normalisation (6.3),
-    /// whatever the sign map.
+    /// The seed's normalisation (6.3) exactly, two-sided: for the raw reading p with limits min, max
+    /// taken over the set (computed here), c = s·((p − min)/(max − min) − ½) per axis, so every sample
+    /// lands in [−½, ½] and the extremes on ±½ (a normaliser returning 0, or a wrong scale, fails).
     #[test]
-    fn min_max_normalises_into_half_unit_box(
+    fn min_max_normalises_exactly_per_equation_6_3(
         pts in prop::collection::vec(vector_in::<f64>(1000.0), 2..50),
         signs in prop::array::uniform3(prop::bool::ANY),
     ) {
@@ -20,11 +21,25 @@ proptest! {
             mm.push(*p);
         }
         let s = signs.map(|b| if b { 1i8 } else { -1 });
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &pts {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
         if mm.calibration().is_ok() {
             for p in &pts {
                 let m = archytas_calib::SensorSign::apply(s, *p);
                 let c = mm.normalise(m, s).unwrap();
-                prop_assert!(c.x.abs() <= 0.5 + 1e-12 && c.y.abs() <= 0.5 + 1e-12 && c.z.abs() <= 0.5 + 1e-12);
+                for i in 0..3 {
+                    let expected = s[i] as f64 * ((p[i] - lo[i]) / (hi[i] - lo[i]) - 0.5);
+                    prop_assert!((c[i] - expected).abs() <= 1e-12, "axis {}: {} vs {}", i, c[i], expected);
+                    prop_assert!(c[i].abs() <= 0.5 + 1e-12);
+                    if p[i] == lo[i] || p[i] == hi[i] {
+                        prop_assert!((c[i].abs() - 0.5).abs() <= 1e-12, "extreme at {}", c[i]);
+                    }
+                }
             }
         }
     }
