@@ -267,7 +267,8 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
     }
 
     /// Limits every variance of P to at most `ceiling` (same units as P's diagonal) by the congruence
-    /// P ← D P Dᵀ, D = diag(min(1, √(ceilingᵢ / Pᵢᵢ))): correlations are kept, so P stays positive semidefinite.
+    /// P ← D P Dᵀ, D = diag(min(1, √(ceilingᵢ / Pᵢᵢ))): correlations are kept, so P stays positive semidefinite
+    /// (should rounding say otherwise, the correlations are shrunk until [`is_positive_semidefinite`] holds).
     /// Returns true when a variance was limited. A long prediction cannot be less certain than a "know-nothing"
     /// prior, and a P far wider than the measurement noise loses its definiteness to rounding in the next update
     /// (f32, 10⁵ s: variances of 5·10²² m² against 25 m²). Non-positive or non-finite ceilings are ignored.
@@ -288,7 +289,19 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
                     p[(i, i)] = ceiling[i];
                 }
             }
-            self.p = symmetrise(&p);
+            let p: SMatrix<T, N, N> = symmetrise(&p);
+            // Rescaling rows by very different factors can turn rounding-level indefiniteness into a visible
+            // one: then shrink the correlations, (1 − κ) P + κ diag(P) for κ = 10⁻³, 10⁻², 10⁻¹, 1 (a convex
+            // combination with a PSD diagonal; κ = 1 keeps the variances only).
+            let diag = SMatrix::<T, N, N>::from_diagonal(&p.diagonal());
+            let mut kappa: T = nalgebra::convert(1e-3);
+            let ten: T = nalgebra::convert(10.0);
+            let mut q = p;
+            while !is_positive_semidefinite(&q) && kappa <= T::one() {
+                q = p * (T::one() - kappa) + diag * kappa;
+                kappa *= ten;
+            }
+            self.p = if is_positive_semidefinite(&q) { q } else { diag };
         }
         limited
     }
@@ -314,8 +327,9 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
     /// Measurement update with measurement `z`, model `h` (z = H x + v) and noise covariance `r` (seed §6: gain,
     /// update, covariance update). Always applied (no gate).
     ///
-    /// S is factorised by Cholesky; a non-positive-definite S is [`KalmanError::NotPositiveDefinite`]. Any error
-    /// leaves the state untouched.
+    /// S is factorised by Cholesky; a non-positive-definite S is [`KalmanError::NotPositiveDefinite`], and so is an
+    /// updated P that rounding left indefinite ([`is_positive_semidefinite`]). Any error leaves the state
+    /// untouched.
     pub fn update<const M: usize>(
         &mut self,
         z: &SVector<T, M>,
@@ -380,7 +394,13 @@ impl<T: RealField + Copy, const N: usize> KalmanFilter<T, N> {
             // P⁻ − K H P⁻ = P⁻ − K (P⁻Hᵀ)ᵀ since P⁻ is symmetric.
             CovarianceUpdate::Short => self.p - mul_nt(&gain, &pht),
         };
-        self.commit(x, symmetrise(&p), inputs_finite)?;
+        let p = symmetrise(&p);
+        // Rounding can leave P indefinite when the prior is far wider than R (or the short form is used):
+        // refuse rather than keep a covariance every later step would trip on.
+        if all_finite(&p) && !is_positive_semidefinite(&p) {
+            return Err(KalmanError::NotPositiveDefinite);
+        }
+        self.commit(x, p, inputs_finite)?;
         Ok(UpdateInfo {
             innovation,
             s,
