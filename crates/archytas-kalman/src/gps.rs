@@ -51,11 +51,12 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
         let s = phi.sin();
         let w = T::one() - lit::<T>(WGS84_E2) * s * s;
         let meridian = lit::<T>(WGS84_A) * (T::one() - lit::<T>(WGS84_E2)) / (w * w.sqrt());
-        Some(Self {
+        let north_per_deg = (meridian + alt_m) * T::pi() / lit(180.0);
+        north_per_deg.is_finite().then_some(Self {
             lat_deg,
             lon_deg,
             alt_m,
-            north_per_deg: (meridian + alt_m) * T::pi() / lit(180.0),
+            north_per_deg,
         })
     }
 
@@ -65,7 +66,7 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
     }
 
     /// The fix's position in the local flat-earth NED frame, m (error: see the module docs). `None` for a
-    /// non-finite fix or |lat| ≥ 90°. Longitude differences are wrapped to ±180°.
+    /// non-finite fix, |lat| ≥ 90°, or a result that overflows. Longitude differences are wrapped to ±180°.
     pub fn to_ned(&self, lat_deg: T, lon_deg: T, alt_m: T) -> Option<Vector3<T>> {
         let finite = lat_deg.is_finite() && lon_deg.is_finite() && alt_m.is_finite();
         if !finite || lat_deg.abs() >= lit(90.0) {
@@ -89,7 +90,9 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
         let prime_vertical = lit::<T>(WGS84_A) / (T::one() - lit::<T>(WGS84_E2) * s * s).sqrt();
         let north = (lat_deg - self.lat_deg) * self.north_per_deg;
         let east = dlon * deg * (prime_vertical + self.alt_m) * c;
-        Some(Vector3::new(north, east, self.alt_m - alt_m))
+        let ned = Vector3::new(north, east, self.alt_m - alt_m);
+        // Finite inputs can still overflow (altitudes of ±10³⁰⁸ m): refused like a non-finite fix.
+        ned.iter().all(|v| v.is_finite()).then_some(ned)
     }
 }
 
