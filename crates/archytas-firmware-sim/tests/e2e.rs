@@ -214,7 +214,8 @@ fn run(mcu: Mcu) {
     );
     assert!(lines.iter().all(|l| l.st & status::OVERRUN == 0), "a loop overran");
 
-    // --- the host archytas-dcm fed the same samples agrees within 0.05°
+    // --- the host archytas-dcm fed the same samples agrees within 0.006°: the firmware prints two
+    // decimals (±0.005°), and AVR and host f32 arithmetic differ by ~1e-7 relative
     let mut host = Dcm::<f32>::seed();
     let p = profile();
     let mut worst = 0.0f64;
@@ -239,7 +240,7 @@ fn run(mcu: Mcu) {
             let d = angle_diff(h[i], l.ang[i]);
             worst = worst.max(d);
             assert!(
-                d <= 0.05,
+                d <= 0.006,
                 "loop {k} (t {:.2} s) axis {i}: firmware {:?} vs host {:?}",
                 l.t,
                 l.ang,
@@ -421,14 +422,17 @@ enum Fault {
     MagGarbage,
     /// No device answers from `t0` to `t1`.
     BusDead,
+    /// The bus is stuck (TWINT never rises) from `t0` to `t1`: the firmware's TWI timeout.
+    BusStuck,
 }
 
-const CAMPAIGN: [(Fault, f64, f64); 5] = [
+const CAMPAIGN: [(Fault, f64, f64); 6] = [
     (Fault::PowerCycle, 2.0, 2.0),
     (Fault::AccelVanishes, 2.5, 2.7),
     (Fault::WrongWhoAmI, 3.1, 3.3),
     (Fault::MagGarbage, 3.7, 3.9),
     (Fault::BusDead, 4.4, 4.6),
+    (Fault::BusStuck, 5.1, 5.3),
 ];
 
 /// Issue 11, item 8 and the bus-fault campaign under simavr with the real ELF: the loop goes on at
@@ -450,7 +454,7 @@ fn bus_fault_campaign(mcu: Mcu) {
     let mut lines_t: Vec<(usize, f64)> = Vec::new();
     let mut seen = 0usize;
     let mut done = [false; 2 * CAMPAIGN.len()];
-    let end = 5.2;
+    let end = 5.9;
     sim.run_until((end * F_CPU as f64) as u64, |s, t| {
         for (k, &(fault, t0, t1)) in CAMPAIGN.iter().enumerate() {
             if t >= t0 && !done[2 * k] {
@@ -464,6 +468,7 @@ fn bus_fault_campaign(mcu: Mcu) {
                     }
                     Fault::MagGarbage => s.board.mag.faults_mut().garbage_reads = 16,
                     Fault::BusDead => s.bus_dead = true,
+                    Fault::BusStuck => s.bus_stuck = true,
                 }
             }
             if t >= t1 && !done[2 * k + 1] {
@@ -475,6 +480,7 @@ fn bus_fault_campaign(mcu: Mcu) {
                     }
                     Fault::WrongWhoAmI => s.board.gyro.faults_mut().who_am_i = None,
                     Fault::BusDead => s.bus_dead = false,
+                    Fault::BusStuck => s.bus_stuck = false,
                     _ => {}
                 }
             }
@@ -486,7 +492,14 @@ fn bus_fault_campaign(mcu: Mcu) {
         }
     });
     let text = sim.text();
-    let stamp = |byte: usize| lines_t.iter().rev().find(|(b, _)| *b <= byte).map(|x| x.1).unwrap_or(0.0);
+    let stamp = |byte: usize| {
+        lines_t
+            .iter()
+            .rev()
+            .find(|(b, _)| *b <= byte)
+            .map(|x| x.1)
+            .unwrap_or(0.0)
+    };
     let mut lines = Vec::new();
     let mut pos = 0;
     for l in text.split("\r\n") {
@@ -499,7 +512,13 @@ fn bus_fault_campaign(mcu: Mcu) {
     }
     let first = CAMPAIGN[0].1;
     // The still board's raw readings before any fault.
-    let reference = lines.iter().rev().find(|l| l.t < first).and_then(|l| l.an).expect("AN lines").0;
+    let reference = lines
+        .iter()
+        .rev()
+        .find(|l| l.t < first)
+        .and_then(|l| l.an)
+        .expect("AN lines")
+        .0;
     assert_eq!(&reference[..6], &[0, 0, 0, 0, 0, -250], "still board: {reference:?}");
     // 50 Hz throughout: no gap between lines over two periods.
     let worst_gap = lines
@@ -518,7 +537,7 @@ fn bus_fault_campaign(mcu: Mcu) {
             Fault::AccelVanishes => status::ACCEL_FAIL,
             Fault::WrongWhoAmI => status::REINIT,
             Fault::MagGarbage => 0,
-            Fault::BusDead => status::GYRO_FAIL | status::ACCEL_FAIL,
+            Fault::BusDead | Fault::BusStuck => status::GYRO_FAIL | status::ACCEL_FAIL,
         };
         assert!(
             must == 0 || flagged.iter().any(|&st| st & must == must),
@@ -530,7 +549,11 @@ fn bus_fault_campaign(mcu: Mcu) {
         assert!(after.len() >= 10, "{fault:?}: {} lines after", after.len());
         for l in &after {
             let an = l.an.expect("AN mode").0;
-            assert!(l.st == 0 && an == reference, "{fault:?} not recovered at {:.3} s: {l:?}", l.t);
+            assert!(
+                l.st == 0 && an == reference,
+                "{fault:?} not recovered at {:.3} s: {l:?}",
+                l.t
+            );
         }
         let recovery = lines
             .iter()
@@ -551,7 +574,11 @@ fn bus_fault_campaign(mcu: Mcu) {
             recovery
         );
     }
-    println!("bus-fault campaign on {mcu:?} under simavr ({} lines, worst gap {:.1} ms):\n{report}", lines.len(), worst_gap * 1e3);
+    println!(
+        "bus-fault campaign on {mcu:?} under simavr ({} lines, worst gap {:.1} ms):\n{report}",
+        lines.len(),
+        worst_gap * 1e3
+    );
 }
 
 #[test]

@@ -79,6 +79,9 @@ pub struct Shared {
     pub board: MinImu9Sim,
     /// While true the whole bus is dead (no device answers).
     pub bus_dead: bool,
+    /// While true the bus is stuck (a line held low): TWCR's TWINT never rises, so every TWI wait
+    /// of the firmware runs into its timeout.
+    pub bus_stuck: bool,
     twi_in: *mut ffi::avr_irq_t,
     avr: *mut ffi::avr_t,
     /// TWI packets seen.
@@ -164,6 +167,7 @@ impl Sim {
                 marks: Vec::new(),
                 board,
                 bus_dead: false,
+                bus_stuck: false,
                 twi_in,
                 avr,
                 twi_packets: 0,
@@ -256,6 +260,10 @@ impl Sim {
                 panic!("AVR stopped (state {state}) at cycle {}", self.cycle());
             }
             let data = unsafe { (*self.avr).data };
+            if self.s.bus_stuck {
+                // TWCR (data 0xBC on the ATmega168/328P): TWINT cleared after every instruction.
+                unsafe { *data.add(0xBC) &= !0x80 };
+            }
             let sp = unsafe { u16::from_le_bytes([*data.add(0x5D), *data.add(0x5E)]) };
             // A frame set-up writes SPH, then SREG, then SPL (interrupts off): in between, SP reads
             // new-high/old-low, up to 255 bytes off. Skip such readings (high byte changed, low
