@@ -44,17 +44,27 @@ fn check(kf: &KalmanFilter<f64, 3>) {
 fuzz_target!(|data: &[u8]| {
     let mut r = Reader(data);
     let Some(form) = r.byte() else { return };
-    let (Some(x0), Some(l0)) = (r.matrix::<3, 1>(), r.matrix::<3, 3>()) else { return };
+    let (Some(x0), Some(l0)) = (r.matrix::<3, 1>(), r.matrix::<3, 3>()) else {
+        return;
+    };
     // P₀ = L Lᵀ (any PSD matrix) when finite.
-    let Ok(kf) = KalmanFilter::<f64, 3>::new(x0.column(0).into(), l0 * l0.transpose()) else { return };
-    let mut kf = kf.with_covariance_update(if form & 1 == 0 { CovarianceUpdate::Joseph } else { CovarianceUpdate::Short });
+    let Ok(kf) = KalmanFilter::<f64, 3>::new(x0.column(0).into(), l0 * l0.transpose()) else {
+        return;
+    };
+    let mut kf = kf.with_covariance_update(if form & 1 == 0 {
+        CovarianceUpdate::Joseph
+    } else {
+        CovarianceUpdate::Short
+    });
     check(&kf);
     for _ in 0..32 {
         let Some(op) = r.byte() else { return };
         let before = kf;
         let ok = match op % 3 {
             0 => {
-                let (Some(f), Some(q)) = (r.matrix::<3, 3>(), r.matrix::<3, 3>()) else { return };
+                let (Some(f), Some(q)) = (r.matrix::<3, 3>(), r.matrix::<3, 3>()) else {
+                    return;
+                };
                 // Half the time a PSD Q (L Lᵀ), else Q as given (often indefinite: must be refused).
                 let q = if op & 8 == 0 { q * q.transpose() } else { q };
                 kf.predict(&f, &q).is_ok()
@@ -73,12 +83,16 @@ fuzz_target!(|data: &[u8]| {
                 }
             }
             _ => {
-                let (Some(f), Some(b), Some(u), Some(q)) =
-                    (r.matrix::<3, 3>(), r.matrix::<3, 1>(), r.matrix::<1, 1>(), r.matrix::<3, 3>())
-                else {
+                let (Some(f), Some(b), Some(u), Some(q)) = (
+                    r.matrix::<3, 3>(),
+                    r.matrix::<3, 1>(),
+                    r.matrix::<1, 1>(),
+                    r.matrix::<3, 3>(),
+                ) else {
                     return;
                 };
-                kf.predict_with_control(&f, &b, &u.column(0).into(), &(q * q.transpose())).is_ok()
+                kf.predict_with_control(&f, &b, &u.column(0).into(), &(q * q.transpose()))
+                    .is_ok()
             }
         };
         if ok {

@@ -9,7 +9,11 @@ use nalgebra::Vector2;
 
 fn check(kf: &PositionFilter<f32>) {
     assert!(kf.state().iter().all(|v| v.is_finite()), "state {}", kf.state());
-    assert!(is_positive_semidefinite(kf.axis_covariance()), "P not PSD: {}", kf.axis_covariance());
+    assert!(
+        is_positive_semidefinite(kf.axis_covariance()),
+        "P not PSD: {}",
+        kf.axis_covariance()
+    );
 }
 
 fuzz_target!(|data: &[u8]| {

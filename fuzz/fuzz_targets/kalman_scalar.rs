@@ -6,9 +6,16 @@ use archytas_kalman::ScalarKalman;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let v: Vec<f32> = data.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
-    let [q, r, x0, p0, samples @ ..] = v.as_slice() else { return };
-    let Some(mut k) = ScalarKalman::new(*q, *r, *x0, *p0) else { return };
+    let v: Vec<f32> = data
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    let [q, r, x0, p0, samples @ ..] = v.as_slice() else {
+        return;
+    };
+    let Some(mut k) = ScalarKalman::new(*q, *r, *x0, *p0) else {
+        return;
+    };
     let g = k.steady_state_gain();
     assert!(g.is_finite() && (0.0..=1.0).contains(&g), "gain {g} for q {q} r {r}");
     for z in samples {

@@ -22,7 +22,7 @@ pub const L3GD20_ID: u8 = 0xD4;
 /// writes 0x08 and 0x20); magnetometer MR_REG_M = 0x00 (continuous). [`init`] writes it and
 /// [`configured`] reads it back. Every register differs from its power-on value, so a chip that
 /// lost power (or rebooted) fails [`configured`].
-fn config() -> crate::pgm::PStr {
+pub fn config() -> crate::pgm::PStr {
     crate::pstr!(b"\x6B\x20\x0F\x6B\x23\x20\x19\x20\x47\x19\x23\x28\x1E\x02\x00")
 }
 
