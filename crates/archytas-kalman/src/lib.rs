@@ -18,6 +18,21 @@
 //!   irregular times, reporting position, velocity and their 1σ.
 //! - [`rts_smooth`]: fixed-interval Rauch–Tung–Striebel smoother over caller-supplied slices.
 //!
+//! ```
+//! use archytas_kalman::{KalmanError, PositionFilter};
+//! use nalgebra::{Matrix3, Vector2};
+//! let mut kf = PositionFilter::<f32>::default(); // constant acceleration, 1 s step, σ = 5 m fixes
+//! for k in 0..10 {
+//!     kf.step(Vector2::new(3.0 * k as f32, 0.0)).unwrap(); // a fix every second, 3 m/s north
+//! }
+//! assert!((kf.output().x - 27.0).abs() < 5.0);
+//! // A long gap: the prediction is limited (flagged), not left to lose its definiteness.
+//! assert!(kf.predict_dt(1e5).unwrap().variance_limited);
+//! // A process noise that would remove uncertainty is refused, and nothing changes.
+//! let mut kf3 = archytas_kalman::KalmanFilter::<f64, 3>::new(Default::default(), Matrix3::identity()).unwrap();
+//! assert_eq!(kf3.predict(&Matrix3::identity(), &(Matrix3::identity() * -10.0)), Err(KalmanError::NotPositiveSemidefinite));
+//! ```
+//!
 //! # The seed's 6-state filter and the correct model
 //! The seed (§6, ch. 7) smooths GPS positions with a MATLAB function whose transition matrix moves position by
 //! dt·v and velocity by dt·a but has **no ½dt² term** from acceleration into position, fixes dt = 1, takes
