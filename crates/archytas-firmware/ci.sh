@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Firmware CI: installs the AVR toolchain (idempotent), builds the ELF for the ATmega168 and the
 # ATmega328P, checks that no compiler-builtins soft-float is linked, prints the sizes, then runs the
-# simavr end-to-end test (crates/archytas-firmware-sim) that also prints the cycle and stack figures.
+# simavr end-to-end test (crates/archytas-firmware-sim) that also prints the cycle and stack figures,
+# and the simavr bus-fault campaign.
 #
 # Usage (from anywhere): bash crates/archytas-firmware/ci.sh
 # Env: FW_TUNED=1 builds with the tuned DCM gains; SKIP_INSTALL=1 skips apt/rustup.
@@ -55,5 +56,5 @@ avr-size "$q"
 echo "note: compiler-builtins soft-float symbols in the quat probe (f64 inside archytas-quat): $(avr-nm "$q" | grep -c compiler_builtins5float || true)"
 
 echo "== simavr end-to-end test"
-(cd "$root" && cargo test -p archytas-firmware-sim --test e2e -- --nocapture --test-threads 1)
+(cd "$root" && cargo test -p archytas-firmware-sim --test e2e --test bus_faults -- --nocapture --test-threads 1)
 exit $status
