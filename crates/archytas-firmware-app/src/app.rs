@@ -73,6 +73,10 @@ pub mod status {
     pub const REJECTED: u8 = 8;
     /// The loop overran (dt > 2 periods).
     pub const OVERRUN: u8 = 16;
+    /// A chip's configuration did not read back ([`crate::imu::configured`], checked at 10 Hz, in
+    /// a loop with any failure and in the one after): it lost power or rebooted, or does not answer. The sample is skipped and
+    /// the chips are re-initialised; the bit stays set, loop after loop, until that succeeds.
+    pub const REINIT: u8 = 32;
 }
 
 /// Loop period, µs (50 Hz, seed §5).
@@ -125,6 +129,8 @@ pub struct App<F> {
     counter: u8,
     modes: u8,
     calibrating: bool,
+    /// The last loop had a failure: check the configuration again in this one.
+    unsure: bool,
     profile: MagProfile,
     cal: MagProfile,
     /// The attitude filter.
@@ -142,6 +148,7 @@ impl<F: Estimator<f32>> App<F> {
             counter: 0,
             modes: 0,
             calibrating: false,
+            unsure: false,
             profile: MagProfile::SEED,
             cal: MagProfile::SEED,
             filter,
@@ -288,8 +295,17 @@ impl<F: Estimator<f32>> App<F> {
             b.probe.mark(marks::COMPASS_END);
         }
         st |= self.read_gyro_accel(&mut b.i2c);
+        // A power-cycled chip reads as valid zeros: check the configuration at 10 Hz and after
+        // any failure, and re-initialise when it is lost (the chips come back configured).
+        // A chip that was away comes back power-cycled: check in the loop after a failure too.
+        let check = st != 0 || self.counter == 0 || self.unsure;
+        self.unsure = st != 0;
+        if check && !imu::configured(&mut b.i2c) {
+            st |= status::REINIT;
+            let _ = imu::init(&mut b.i2c);
+        }
         b.probe.mark(marks::READ_DONE);
-        if st & (status::GYRO_FAIL | status::ACCEL_FAIL) == 0 {
+        if st & (status::GYRO_FAIL | status::ACCEL_FAIL | status::REINIT) == 0 {
             let gyro = self.scaled(0, GYRO_RAD_PER_COUNT);
             let accel = self.scaled(3, ACC_MS2_PER_COUNT);
             let dt = elapsed as f32 * 1e-6;

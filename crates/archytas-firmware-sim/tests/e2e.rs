@@ -9,11 +9,11 @@
 mod harness;
 
 use archytas_dcm::Dcm;
-use archytas_firmware_app::app::{counts_to_si, mag_normalized, marks, status, ACC_MS2_PER_COUNT, GYRO_RAD_PER_COUNT};
+use archytas_firmware_app::app::{marks, status};
 use archytas_firmware_app::MagProfile;
 use archytas_math::{Estimator, UnitQuaternion, Vector3};
 use archytas_sensors::sim::MinImu9Sim;
-use archytas_sensors::Mounting;
+use archytas_sensors::{AccelChip, AccelFullScale, GyroFullScale, Mounting};
 use harness::{Mcu, Sim, F_CPU};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -50,6 +50,26 @@ fn profile() -> MagProfile {
         min: [-550, -550, -490],
         max: [550, 550, 490],
     }
+}
+
+/// The host reference's scaling, independent of the firmware's constants and functions (a
+/// scaling bug in the firmware must not cancel): the datasheet sensitivities of the seed's
+/// settings as `archytas-sensors` has them (L3GD20 at ±2000 dps: 70 mdps per digit; LSM303DLHC
+/// at ±8 g high resolution: 4 mg per 12-bit digit), counts minus the start-up offset.
+fn gyro_si(raw: i16, offset: i16) -> f32 {
+    (raw as f32 - offset as f32) * GyroFullScale::Dps2000.rad_per_s_per_digit()
+}
+
+/// See [`gyro_si`]; m/s² of specific force (standard gravity 9.806 65 m/s² per g).
+fn accel_si(raw: i16, offset: i16) -> f32 {
+    let mg = AccelFullScale::G8.mg_per_digit(AccelChip::Lsm303dlhc).unwrap();
+    (raw as f32 - offset as f32) * (mg * 1e-3 * 9.806_65)
+}
+
+/// Seed eq. 6.3, written here: each magnetometer axis mapped to [−½, ½] by the profile's min/max.
+fn mag_unit(raw: [i16; 3], p: &MagProfile) -> Vector3<f32> {
+    let c = |i: usize| (raw[i] - p.min[i]) as f32 / (p.max[i] - p.min[i]) as f32 - 0.5;
+    Vector3::new(c(0), c(1), c(2))
 }
 
 struct Truth {
@@ -210,21 +230,13 @@ fn run(mcu: Mcu) {
             assert!(l.t > AN_OFF, "AN fields missing at {:.2} s", l.t);
             break;
         };
-        if l.st & (status::GYRO_FAIL | status::ACCEL_FAIL) != 0 {
+        if l.st & (status::GYRO_FAIL | status::ACCEL_FAIL | status::REINIT) != 0 {
             continue;
         }
-        let g = Vector3::new(
-            counts_to_si(a[0], ofs[0], GYRO_RAD_PER_COUNT),
-            counts_to_si(a[1], ofs[1], GYRO_RAD_PER_COUNT),
-            counts_to_si(a[2], ofs[2], GYRO_RAD_PER_COUNT),
-        );
-        let acc = Vector3::new(
-            counts_to_si(a[3], ofs[3], ACC_MS2_PER_COUNT),
-            counts_to_si(a[4], ofs[4], ACC_MS2_PER_COUNT),
-            counts_to_si(a[5], ofs[5], ACC_MS2_PER_COUNT),
-        );
+        let g = Vector3::new(gyro_si(a[0], ofs[0]), gyro_si(a[1], ofs[1]), gyro_si(a[2], ofs[2]));
+        let acc = Vector3::new(accel_si(a[3], ofs[3]), accel_si(a[4], ofs[4]), accel_si(a[5], ofs[5]));
         let mag_loop = (k + 1) % 5 == 0 && l.st & status::MAG_FAIL == 0;
-        let m = mag_loop.then(|| mag_normalized(&[a[6], a[7], a[8]], &p));
+        let m = mag_loop.then(|| mag_unit([a[6], a[7], a[8]], &p));
         host.update(g, acc, m, *dt_us as f32 * 1e-6);
         compared += 1;
         let e = host.euler();

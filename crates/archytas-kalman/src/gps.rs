@@ -51,11 +51,12 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
         let s = phi.sin();
         let w = T::one() - lit::<T>(WGS84_E2) * s * s;
         let meridian = lit::<T>(WGS84_A) * (T::one() - lit::<T>(WGS84_E2)) / (w * w.sqrt());
-        Some(Self {
+        let north_per_deg = (meridian + alt_m) * T::pi() / lit(180.0);
+        north_per_deg.is_finite().then_some(Self {
             lat_deg,
             lon_deg,
             alt_m,
-            north_per_deg: (meridian + alt_m) * T::pi() / lit(180.0),
+            north_per_deg,
         })
     }
 
@@ -65,7 +66,7 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
     }
 
     /// The fix's position in the local flat-earth NED frame, m (error: see the module docs). `None` for a
-    /// non-finite fix or |lat| ≥ 90°. Longitude differences are wrapped to ±180°.
+    /// non-finite fix, |lat| ≥ 90°, or a result that overflows. Longitude differences are wrapped to ±180°.
     pub fn to_ned(&self, lat_deg: T, lon_deg: T, alt_m: T) -> Option<Vector3<T>> {
         let finite = lat_deg.is_finite() && lon_deg.is_finite() && alt_m.is_finite();
         if !finite || lat_deg.abs() >= lit(90.0) {
@@ -89,7 +90,9 @@ impl<T: RealField + Copy> GeodeticOrigin<T> {
         let prime_vertical = lit::<T>(WGS84_A) / (T::one() - lit::<T>(WGS84_E2) * s * s).sqrt();
         let north = (lat_deg - self.lat_deg) * self.north_per_deg;
         let east = dlon * deg * (prime_vertical + self.alt_m) * c;
-        Some(Vector3::new(north, east, self.alt_m - alt_m))
+        let ned = Vector3::new(north, east, self.alt_m - alt_m);
+        // Finite inputs can still overflow (altitudes of ±10³⁰⁸ m): refused like a non-finite fix.
+        ned.iter().all(|v| v.is_finite()).then_some(ned)
     }
 
     /// The inverse of [`GeodeticOrigin::to_ned`]: latitude, longitude (degrees, wrapped to ±180°) and altitude (m)
@@ -140,7 +143,8 @@ pub struct GpsConfig<T> {
     pub initial_sigma: [T; 2],
     /// Gate on the NIS of each fix (`None`: accept all).
     pub gate: Option<Confidence>,
-    /// A gap between fixes longer than this (s) restarts the filter at the new fix.
+    /// A gap between fixes longer than this (s), forwards or backwards (a receiver clock jump, a bogus first
+    /// time), restarts the filter at the new fix; a smaller step back, or a repeated time, is refused.
     pub max_gap: T,
     /// After this many consecutive gated fixes, restart at the next fix (the vehicle really moved).
     pub max_consecutive_rejects: u8,
@@ -180,6 +184,8 @@ pub struct GpsEstimate<T> {
     pub gated: bool,
     /// The filter (re)started at this fix.
     pub restarted: bool,
+    /// The restart was caused by the time going back by more than [`GpsConfig::max_gap`] (a clock jump).
+    pub time_jump: bool,
 }
 
 /// Smooths GPS fixes arriving at irregular times with the constant-acceleration model (north/east).
@@ -239,7 +245,12 @@ impl<T: RealField + Copy> GpsSmoother<T> {
     }
 
     /// Processes one fix. Refused, nothing changed: a non-finite fix or |lat| ≥ 90° (`NonFiniteInput`), a time not
-    /// after the previous fix (`InvalidTimeStep`), or a numerical failure of the filter.
+    /// after the previous fix but within [`GpsConfig::max_gap`] of it (`InvalidTimeStep`: out of order or
+    /// repeated), or a numerical failure of the filter. A time more than `max_gap` before the previous fix restarts
+    /// the filter there ([`GpsEstimate::time_jump`]), so a clock jump or a bogus time costs one fix, not the rest.
+    ///
+    /// Times are used as differences of `T`: with `f32` pass times since the start of the session, not since an
+    /// epoch (at t = 10⁹ s an f32 time is quantised to 64 s).
     pub fn push(&mut self, fix: GpsFix<T>) -> Result<GpsEstimate<T>, KalmanError> {
         if !fix.t.is_finite() {
             return Err(KalmanError::NonFiniteInput);
@@ -256,16 +267,17 @@ impl<T: RealField + Copy> GpsSmoother<T> {
         let dt = match self.last_t {
             Some(t0) => {
                 let dt = fix.t - t0;
-                if !dt.is_finite() || dt <= T::zero() {
+                if !dt.is_finite() || (dt <= T::zero() && -dt <= self.config.max_gap) {
                     return Err(KalmanError::InvalidTimeStep);
                 }
                 Some(dt)
             }
             None => None,
         };
+        let time_jump = dt.is_some_and(|dt| dt < T::zero());
         let restart = match dt {
             None => true,
-            Some(dt) => dt > self.config.max_gap || self.rejects >= self.config.max_consecutive_rejects,
+            Some(dt) => time_jump || dt > self.config.max_gap || self.rejects >= self.config.max_consecutive_rejects,
         };
         let mut next = self.filter;
         let (nis, gated) = if restart {
@@ -277,7 +289,7 @@ impl<T: RealField + Copy> GpsSmoother<T> {
             )?;
             (T::zero(), false)
         } else {
-            next.predict_dt(dt.unwrap_or_else(T::one))?;
+            let _ = next.predict_dt(dt.unwrap_or_else(T::one))?;
             let info = next.update(z, self.config.gate.and_then(|c| Gate::chi_square(2, c)))?;
             (info.nis, info.gated)
         };
@@ -297,6 +309,7 @@ impl<T: RealField + Copy> GpsSmoother<T> {
             nis,
             gated,
             restarted: restart,
+            time_jump,
         })
     }
 }
