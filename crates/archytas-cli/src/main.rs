@@ -58,6 +58,9 @@ enum Command {
     /// Fit a calibration profile from a log (gyro bias from still parts, magnetometer hard/soft
     /// iron from the whole log, accelerometer from still faces) and print residuals and coverage.
     Calibrate(archytas_cli::calibrate::CalibrateArgs),
+    /// Run an archytas-sim scenario (TOML/JSON) and write its log with exact truth (frame NED)
+    /// in the fixture format, plus a JSON sidecar and an auxiliary GPS/thermometer file.
+    Simulate(archytas_cli::simulate::SimulateArgs),
 }
 
 fn parse_frame(s: &str) -> Result<Frame, String> {
@@ -90,6 +93,7 @@ fn main() -> ExitCode {
             frame,
         } => eval(logs, &filters, no_mag, frame),
         Command::Calibrate(args) => archytas_cli::calibrate::command(&args).map_err(Failure),
+        Command::Simulate(args) => archytas_cli::simulate::command(&args).map_err(Failure),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
