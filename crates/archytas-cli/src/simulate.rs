@@ -84,7 +84,11 @@ pub fn simulate_into(sc: &Scenario, seed: u64, log: &mut dyn Write, aux: &mut dy
 
 /// The command.
 pub fn command(args: &SimulateArgs) -> Result<(), String> {
-    let name = args.out.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = args
+        .out
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     if !(name.ends_with(".csv") || name.ends_with(".csv.gz")) {
         return Err(format!("{}: --out must end in .csv or .csv.gz", args.out.display()));
     }

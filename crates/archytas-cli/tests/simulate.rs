@@ -89,15 +89,34 @@ fn bad_scenarios_name_file_and_field_exit_2_and_write_nothing() {
         ("negative_mass", "mass_kg = 1.5|mass_kg = -1", "vehicle.mass_kg"),
         ("not_pd", "0.004, 0.0]|0.5, 0.0]", "vehicle.inertia_kgm2"),
         ("rate_zero", "rate_hz = 100|rate_hz = 0", "rate_hz"),
-        ("kinematic_turn", "mode = \"flight\"|mode = \"kinematic\"", "segment[0].kind"),
+        (
+            "kinematic_turn",
+            "mode = \"flight\"|mode = \"kinematic\"",
+            "segment[0].kind",
+        ),
         ("too_steep", "bank_deg = 30|bank_deg = 85", "segment[0].bank_deg"),
         ("unknown_preset", "\"table1\"|\"table2\"", "sensors.preset"),
-        ("bad_override", "preset = \"table1\"|preset = \"table1\"\ngyro = { noise = 1.0 }", "sensors.gyro"),
-        ("negative_noise", "preset = \"table1\"|preset = \"table1\"\ngyro = { noise_density = -1.0 }", "sensors.gyro.noise_density"),
-        ("segment_key", "bank_deg = 30|bank_deg = 30\nradius_m = 3", "unknown field `radius_m`"),
+        (
+            "bad_override",
+            "preset = \"table1\"|preset = \"table1\"\ngyro = { noise = 1.0 }",
+            "sensors.gyro",
+        ),
+        (
+            "negative_noise",
+            "preset = \"table1\"|preset = \"table1\"\ngyro = { noise_density = -1.0 }",
+            "sensors.gyro.noise_density",
+        ),
+        (
+            "segment_key",
+            "bank_deg = 30|bank_deg = 30\nradius_m = 3",
+            "unknown field `radius_m`",
+        ),
     ];
     // A loop too tight for the load limit (1 + V²/(gR) > 8 g).
-    let tight = GOOD.replace("kind = \"turn\"\nduration = 5\nbank_deg = 30", "kind = \"loop\"\nradius_m = 5");
+    let tight = GOOD.replace(
+        "kind = \"turn\"\nduration = 5\nbank_deg = 30",
+        "kind = \"loop\"\nradius_m = 5",
+    );
     let mut texts: Vec<(String, String, &str)> = cases
         .iter()
         .map(|(name, edit, want)| {
@@ -119,7 +138,10 @@ fn bad_scenarios_name_file_and_field_exit_2_and_write_nothing() {
         let o = simulate(&sc, &out, None);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
-        assert!(err.contains(&format!("{name}.toml")) && err.contains(want), "{name}: {err}");
+        assert!(
+            err.contains(&format!("{name}.toml")) && err.contains(want),
+            "{name}: {err}"
+        );
     }
     // Nothing but the scenarios in the directory: no log, sidecar, aux or temporary file.
     let left: Vec<_> = std::fs::read_dir(&d)

@@ -76,7 +76,10 @@ fn main() {
         let t = std::time::Instant::now();
         black_box(run(&sc));
         let s = t.elapsed().as_secs_f64();
-        println!("sim/flight_1h_1kHz_all_terms: {s:.2} s wall for 3600 s simulated: {:.0}x real time", 3600.0 / s);
+        println!(
+            "sim/flight_1h_1kHz_all_terms: {s:.2} s wall for 3600 s simulated: {:.0}x real time",
+            3600.0 / s
+        );
     }
     Criterion::default().configure_from_args().final_summary();
 }

@@ -57,7 +57,7 @@ impl RigidBody {
         let d1 = m[0][0];
         let d2 = m[0][0] * m[1][1] - m[0][1] * m[1][0];
         let d3 = inertia.determinant();
-        if !inertia.is_finite() || !symmetric || !(d1 > 0.0 && d2 > 0.0 && d3 > 0.0) {
+        if !(inertia.is_finite() && symmetric && d1 > 0.0 && d2 > 0.0 && d3 > 0.0) {
             return Err(BodyError::Inertia);
         }
         Ok(Self {

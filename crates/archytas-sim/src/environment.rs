@@ -23,8 +23,10 @@ impl Window {
 }
 
 /// A scripted magnetic disturbance.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+// Internally tagged enums need serde's `alloc`: scenario files only (feature `std`).
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "std", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 pub enum Disturbance {
     /// A magnet (point dipole) passing the sensor along a straight line parallel to north at
     /// `closest_m` (east of it), from 5 `closest_m` south to 5 `closest_m` north during the
@@ -64,7 +66,11 @@ impl Disturbance {
     /// was when the window opened.
     pub fn field(&self, t: f64, moved: Vector3<f64>) -> Vector3<f64> {
         match *self {
-            Self::MagnetPass { window, closest_m, moment_am2 } if window.contains(t) => {
+            Self::MagnetPass {
+                window,
+                closest_m,
+                moment_am2,
+            } if window.contains(t) => {
                 let u = (t - window.start_s) / window.duration_s;
                 let magnet = Vector3::new(closest_m * (10.0 * u - 5.0), closest_m, 0.0);
                 dipole_field(Vector3::from(moment_am2), moved - magnet)
@@ -109,7 +115,11 @@ impl Default for TemperatureProfile {
 impl TemperatureProfile {
     /// °C at `t` s.
     pub fn at(&self, t: f64) -> f64 {
-        let e = if self.tau_s > 0.0 { libm::exp(-t / self.tau_s) } else { 0.0 };
+        let e = if self.tau_s > 0.0 {
+            libm::exp(-t / self.tau_s)
+        } else {
+            0.0
+        };
         self.final_c + (self.start_c - self.final_c) * e + self.ramp_c_per_s * t
     }
 }
@@ -232,7 +242,12 @@ impl Gps {
             let r = &mut self.rng;
             let fix = GpsFix {
                 t_valid: t,
-                pos: pos + Vector3::new(n(r, self.p.pos_sigma_m), n(r, self.p.pos_sigma_m), n(r, self.p.alt_sigma_m)),
+                pos: pos
+                    + Vector3::new(
+                        n(r, self.p.pos_sigma_m),
+                        n(r, self.p.pos_sigma_m),
+                        n(r, self.p.alt_sigma_m),
+                    ),
                 vel: vel + Vector3::from(r.normal3(self.p.vel_sigma_mps)),
             };
             if let Some(slot) = self.queue.iter_mut().find(|s| s.is_none()) {

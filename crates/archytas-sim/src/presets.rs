@@ -17,7 +17,10 @@ const NT: f64 = 1e-3;
 pub const PRESETS: [&str; 4] = ["table1", "l3gd20_lsm303dlhc", "broad_like", "ideal"];
 
 fn all(terms: ErrorTerms) -> SensorConfig {
-    SensorConfig { terms, on: Terms::all() }
+    SensorConfig {
+        terms,
+        on: Terms::all(),
+    }
 }
 
 /// The preset called `name` (see [`PRESETS`]).
@@ -62,7 +65,15 @@ pub fn table1() -> Imu {
         temp_ref_c: 25.0,
         ..Default::default()
     };
-    let mut gyro = t(1000.0 * DEG, 15.0 / 3600.0 * DEG, 5.0 / 3600.0 * DEG, 2e-4 * DEG, 150.0, 0.1 / 60.0 * DEG, 50.0);
+    let mut gyro = t(
+        1000.0 * DEG,
+        15.0 / 3600.0 * DEG,
+        5.0 / 3600.0 * DEG,
+        2e-4 * DEG,
+        150.0,
+        0.1 / 60.0 * DEG,
+        50.0,
+    );
     gyro.g_sensitivity = 3.0 / 3600.0 * DEG / G0;
     gyro.g2_sensitivity = 0.6 / 3600.0 * DEG / (G0 * G0);
     Imu {

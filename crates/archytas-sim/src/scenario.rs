@@ -289,11 +289,17 @@ impl Scenario {
                     Mode::Kinematic => "kinematic",
                 };
                 let (f, m) = match x {
-                    SegmentError::WrongMode => ("kind".to_string(), format!("this segment cannot be flown in {mode} mode")),
+                    SegmentError::WrongMode => (
+                        "kind".to_string(),
+                        format!("this segment cannot be flown in {mode} mode"),
+                    ),
                     SegmentError::BadValue(f) => (f.to_string(), "must be finite and positive".to_string()),
                     SegmentError::LoadFactor => (
                         "kind".to_string(),
-                        format!("cannot be flown: the load factor would exceed flight.max_load = {} g", fp.max_load),
+                        format!(
+                            "cannot be flown: the load factor would exceed flight.max_load = {} g",
+                            fp.max_load
+                        ),
                     ),
                     SegmentError::TooSteep(f) => (f.to_string(), "too steep to be flown".to_string()),
                 };
@@ -311,17 +317,31 @@ impl Scenario {
             let w = d.window();
             window(path, &format!("disturbance[{i}].window"), &w)?;
             match *d {
-                Disturbance::MagnetPass { closest_m, moment_am2, .. } => {
+                Disturbance::MagnetPass {
+                    closest_m, moment_am2, ..
+                } => {
                     if !pos(closest_m) {
-                        return Err(err(path, Some(&format!("disturbance[{i}].closest_m")), "must be positive".into()));
+                        return Err(err(
+                            path,
+                            Some(&format!("disturbance[{i}].closest_m")),
+                            "must be positive".into(),
+                        ));
                     }
                     if !moment_am2.iter().all(|v| v.is_finite()) {
-                        return Err(err(path, Some(&format!("disturbance[{i}].moment_am2")), "must be finite".into()));
+                        return Err(err(
+                            path,
+                            Some(&format!("disturbance[{i}].moment_am2")),
+                            "must be finite".into(),
+                        ));
                     }
                 }
                 Disturbance::Offset { offset_ut, .. } => {
                     if !offset_ut.iter().all(|v| v.is_finite()) {
-                        return Err(err(path, Some(&format!("disturbance[{i}].offset_ut")), "must be finite".into()));
+                        return Err(err(
+                            path,
+                            Some(&format!("disturbance[{i}].offset_ut")),
+                            "must be finite".into(),
+                        ));
                     }
                 }
             }
@@ -330,7 +350,8 @@ impl Scenario {
             window(path, &format!("gps_outage[{i}]"), w)?;
         }
         let t = file.temperature;
-        if ![t.start_c, t.final_c, t.ramp_c_per_s].iter().all(|v| v.is_finite()) || !(t.tau_s >= 0.0 && t.tau_s.is_finite()) {
+        let finite = [t.start_c, t.final_c, t.ramp_c_per_s].iter().all(|v| v.is_finite());
+        if !(finite && t.tau_s >= 0.0 && t.tau_s.is_finite()) {
             return Err(e("temperature", "values must be finite, tau_s ≥ 0"));
         }
         let g = file.gps;
@@ -410,7 +431,11 @@ fn line_col(text: &str, byte: usize) -> (usize, usize) {
 
 fn window(path: &Path, field: &str, w: &Window) -> Result<(), ScenarioError> {
     if !(w.start_s.is_finite() && w.start_s >= 0.0 && w.duration_s.is_finite() && w.duration_s > 0.0) {
-        return Err(err(path, Some(field), "start_s must be ≥ 0 and duration_s positive".into()));
+        return Err(err(
+            path,
+            Some(field),
+            "start_s must be ≥ 0 and duration_s positive".into(),
+        ));
     }
     Ok(())
 }
@@ -425,8 +450,13 @@ fn build_imu(path: &Path, s: &Sensors) -> Result<Imu, ScenarioError> {
     })?;
     let mut off = Terms::empty();
     for (i, name) in s.disable.iter().enumerate() {
-        off |= Terms::from_term_name(name)
-            .ok_or_else(|| err(path, Some(&format!("sensors.disable[{i}]")), format!("unknown error term `{name}`")))?;
+        off |= Terms::from_term_name(name).ok_or_else(|| {
+            err(
+                path,
+                Some(&format!("sensors.disable[{i}]")),
+                format!("unknown error term `{name}`"),
+            )
+        })?;
     }
     for (name, cfg, over) in [
         ("gyro", &mut imu.gyro, &s.gyro),
@@ -440,7 +470,8 @@ fn build_imu(path: &Path, s: &Sensors) -> Result<Imu, ScenarioError> {
                     obj.insert(k.clone(), x.clone());
                 }
             }
-            cfg.terms = serde_json::from_value(v).map_err(|e| err(path, Some(&format!("sensors.{name}")), e.to_string()))?;
+            cfg.terms =
+                serde_json::from_value(v).map_err(|e| err(path, Some(&format!("sensors.{name}")), e.to_string()))?;
         }
         check_terms(path, name, &cfg.terms)?;
         *cfg = SensorConfig {
@@ -455,7 +486,11 @@ fn build_imu(path: &Path, s: &Sensors) -> Result<Imu, ScenarioError> {
     if let Some(m) = s.soft_iron {
         let m = Matrix3::from_rows_array(m);
         if !m.is_finite() || !(m.determinant() > 1e-6) {
-            return Err(err(path, Some("sensors.soft_iron"), "must be finite with a positive determinant".into()));
+            return Err(err(
+                path,
+                Some("sensors.soft_iron"),
+                "must be finite with a positive determinant".into(),
+            ));
         }
         imu.soft_iron = m;
     }
@@ -497,7 +532,10 @@ fn check_terms(path: &Path, sensor: &str, t: &ErrorTerms) -> Result<(), Scenario
             return Err(f(name, "must be finite"));
         }
     }
-    if ![t.g_sensitivity, t.g2_sensitivity, t.temp_ref_c].iter().all(|v| v.is_finite()) {
+    if ![t.g_sensitivity, t.g2_sensitivity, t.temp_ref_c]
+        .iter()
+        .all(|v| v.is_finite())
+    {
         return Err(f("g_sensitivity", "g sensitivities and temp_ref_c must be finite"));
     }
     if t.scale.iter().any(|s| *s <= -0.5) {

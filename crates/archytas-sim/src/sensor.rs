@@ -182,7 +182,11 @@ impl SensorModel {
         let p = self.p;
         let on = self.on;
         let u = Vector3::from(self.lpf.unwrap_or([0.0; 3]));
-        let u = if on.contains(Terms::MISALIGNMENT) { self.mis * u } else { u };
+        let u = if on.contains(Terms::MISALIGNMENT) {
+            self.mis * u
+        } else {
+            u
+        };
         let dtemp = if on.contains(Terms::TEMPERATURE) {
             temp_c - p.temp_ref_c
         } else {
@@ -283,7 +287,10 @@ mod tests {
             ..Default::default()
         };
         let y = run(p, all, u, 3);
-        assert!((y.x - 0.9).abs() < 1e-12 && (y.y + 1.5).abs() < 1e-12 && (y.z - 0.6).abs() < 1e-12, "{y:?}");
+        assert!(
+            (y.x - 0.9).abs() < 1e-12 && (y.y + 1.5).abs() < 1e-12 && (y.z - 0.6).abs() < 1e-12,
+            "{y:?}"
+        );
         // g and g² sensitivity on z (f_z = −g).
         let p = ErrorTerms {
             g_sensitivity: 0.01,

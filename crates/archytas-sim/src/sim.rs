@@ -168,7 +168,12 @@ impl<'a> Simulator<'a> {
     fn truth_at(&self, t: f64) -> Truth {
         match self.cfg.mode {
             Mode::Kinematic => {
-                let seg = self.cfg.segments.get(self.seg).copied().unwrap_or(Segment::Still { duration: 1.0 });
+                let seg = self
+                    .cfg
+                    .segments
+                    .get(self.seg)
+                    .copied()
+                    .unwrap_or(Segment::Still { duration: 1.0 });
                 let mut tr = kinematic_truth(&seg, t - self.seg_start, self.kin_q0, self.kin_p0);
                 tr.t = t;
                 tr
@@ -236,7 +241,12 @@ impl<'a> Simulator<'a> {
                 let tr = match self.cfg.mode {
                     Mode::Kinematic => self.truth_at(t),
                     Mode::Flight => {
-                        let seg = self.cfg.segments.get(self.seg).copied().unwrap_or(Segment::Level { duration: 1.0 });
+                        let seg = self
+                            .cfg
+                            .segments
+                            .get(self.seg)
+                            .copied()
+                            .unwrap_or(Segment::Level { duration: 1.0 });
                         let (s, tr) = self.guidance.step(&seg, &self.state, t, dt);
                         self.state = s;
                         tr

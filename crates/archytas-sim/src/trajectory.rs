@@ -8,8 +8,10 @@ use archytas_math::{EulerAngles, UnitQuaternion, Vector3};
 pub const G: f64 = archytas_math::STANDARD_GRAVITY;
 
 /// One piece of a trajectory. Angles in degrees and rates in °/s (scenario-file units).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+// Internally tagged enums need serde's `alloc`: scenario files only (feature `std`).
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "std", serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields))]
 pub enum Segment {
     /// Kinematic: at rest.
     Still {
@@ -143,7 +145,10 @@ fn positive(x: f64, what: &'static str) -> Result<(), SegmentError> {
 impl Segment {
     /// Whether it is a flight segment.
     pub fn is_flight(&self) -> bool {
-        matches!(self, Self::Level { .. } | Self::Turn { .. } | Self::Climb { .. } | Self::Loop { .. } | Self::Roll { .. })
+        matches!(
+            self,
+            Self::Level { .. } | Self::Turn { .. } | Self::Climb { .. } | Self::Loop { .. } | Self::Roll { .. }
+        )
     }
     /// Whether its rows are scored by default (all but `still`).
     pub fn moving(&self) -> bool {
@@ -171,7 +176,11 @@ impl Segment {
         let n_of = |a: f64| 1.0 / libm::cos(a.to_radians());
         match *self {
             Self::Still { duration } | Self::Level { duration } => positive(duration, "duration"),
-            Self::Rotate { duration, axis, angle_deg } => {
+            Self::Rotate {
+                duration,
+                axis,
+                angle_deg,
+            } => {
                 positive(duration, "duration")?;
                 let n = Vector3::from(axis).norm();
                 if !(n.is_finite() && n > 1e-9) {
@@ -182,7 +191,12 @@ impl Segment {
                 }
                 Ok(())
             }
-            Self::FigureEight { duration, size_m, period_s, tilt_deg } => {
+            Self::FigureEight {
+                duration,
+                size_m,
+                period_s,
+                tilt_deg,
+            } => {
                 positive(duration, "duration")?;
                 positive(size_m, "size_m")?;
                 positive(period_s, "period_s")?;
@@ -191,14 +205,19 @@ impl Segment {
                 }
                 Ok(())
             }
-            Self::Handheld { duration, amplitude_deg, frequency_hz, translation_m } => {
+            Self::Handheld {
+                duration,
+                amplitude_deg,
+                frequency_hz,
+                translation_m,
+            } => {
                 positive(duration, "duration")?;
                 positive(frequency_hz, "frequency_hz")?;
                 if !(translation_m.is_finite() && translation_m >= 0.0) {
                     return Err(SegmentError::BadValue("translation_m"));
                 }
                 // The amplitude of pitch (sum of two sines) stays below 90°.
-                if !(amplitude_deg.is_finite() && amplitude_deg >= 0.0 && amplitude_deg < 45.0) {
+                if !(0.0..45.0).contains(&amplitude_deg) {
                     return Err(SegmentError::TooSteep("amplitude_deg"));
                 }
                 Ok(())
@@ -289,12 +308,21 @@ fn wave(t: f64, dur: f64, a: f64, f: f64, ph: f64) -> (f64, f64, f64) {
     (w * x, w1 * x + w * x1, w2 * x + 2.0 * w1 * x1 + w * x2)
 }
 
+/// Euler-angle deltas `(angle, rate)` for roll, pitch, yaw and position deltas (NED)
+/// `(x, ẋ, ẍ)`.
+type WaveMotion = ([(f64, f64); 3], [(f64, f64, f64); 3]);
+
 /// The attitude delta (Euler angles and their rates) and position delta (NED, with velocity
 /// and acceleration) of a wave segment at time `t` into it.
-fn wave_motion(seg: &Segment, t: f64) -> ([(f64, f64); 3], [(f64, f64, f64); 3]) {
+fn wave_motion(seg: &Segment, t: f64) -> WaveMotion {
     let zero = [(0.0, 0.0, 0.0); 3];
     match *seg {
-        Segment::FigureEight { duration, size_m, period_s, tilt_deg } => {
+        Segment::FigureEight {
+            duration,
+            size_m,
+            period_s,
+            tilt_deg,
+        } => {
             let f = 1.0 / period_s;
             let a = tilt_deg.to_radians();
             let r = wave(t, duration, a, f, 0.0);
@@ -304,7 +332,12 @@ fn wave_motion(seg: &Segment, t: f64) -> ([(f64, f64); 3], [(f64, f64, f64); 3])
             let yy = wave(t, duration, 0.5 * size_m, 2.0 * f, 0.0);
             ([(r.0, r.1), (p.0, p.1), (y.0, y.1)], [x, yy, (0.0, 0.0, 0.0)])
         }
-        Segment::Handheld { duration, amplitude_deg, frequency_hz, translation_m } => {
+        Segment::Handheld {
+            duration,
+            amplitude_deg,
+            frequency_hz,
+            translation_m,
+        } => {
             let (a, f, d) = (amplitude_deg.to_radians(), frequency_hz, translation_m);
             let sum = |a1: f64, f1: f64, p1: f64, f2: f64, p2: f64| {
                 let u = wave(t, duration, a1, f * f1, p1);
@@ -328,12 +361,22 @@ fn wave_motion(seg: &Segment, t: f64) -> ([(f64, f64); 3], [(f64, f64, f64); 3])
 pub fn kinematic_truth(seg: &Segment, t: f64, q0: UnitQuaternion<f64>, p0: Vector3<f64>) -> Truth {
     let gravity = Vector3::new(0.0, 0.0, G);
     let (att, omega, pos, vel, acc) = match *seg {
-        Segment::Rotate { duration, axis, angle_deg } => {
+        Segment::Rotate {
+            duration,
+            axis,
+            angle_deg,
+        } => {
             let axis = Vector3::from(axis).try_normalize().unwrap_or(Vector3::z_axis());
             let (s, s1, _) = smoothstep(t / duration);
             let a = angle_deg.to_radians();
             let dq = UnitQuaternion::from_rotation_vector(axis * (a * s));
-            (q0 * dq, axis * (a * s1 / duration), p0, Vector3::zeros(), Vector3::zeros())
+            (
+                q0 * dq,
+                axis * (a * s1 / duration),
+                p0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            )
         }
         Segment::FigureEight { .. } | Segment::Handheld { .. } => {
             let (e, p) = wave_motion(seg, t);

@@ -20,7 +20,10 @@ fn corrected_moment_equations_match_the_tensor_form() {
     let m = iy * qd + (ix - iz) * p * r + iyz * (p * q - rd) + ixz * (p * p - r * r) - ixy * (q * r + pd);
     let n = iz * rd - (ix - iy) * p * q - iyz * (p * r + qd) + ixz * (q * r - pd) + ixy * (q * q - p * p);
     let got = b.moments(Vector3::new(p, q, r), Vector3::new(pd, qd, rd));
-    assert!((got.x - l).abs() < 1e-12 && (got.y - m).abs() < 1e-12 && (got.z - n).abs() < 1e-12, "{got:?}");
+    assert!(
+        (got.x - l).abs() < 1e-12 && (got.y - m).abs() < 1e-12 && (got.z - n).abs() < 1e-12,
+        "{got:?}"
+    );
     // And the inverse.
     let wd = b.angular_acceleration(Vector3::new(p, q, r), got);
     assert!((wd - Vector3::new(pd, qd, rd)).norm() < 1e-12);
@@ -76,7 +79,12 @@ fn torque_free_body_conserves_energy_and_angular_momentum_for_10_min() {
         worst.0 = worst.0.max((e / e0 - 1.0).abs());
         worst.1 = worst.1.max((h - h0).norm() / h0.norm());
     });
-    assert!(worst.0 < 1e-9 && worst.1 < 1e-9, "energy {:.2e}, momentum {:.2e}", worst.0, worst.1);
+    assert!(
+        worst.0 < 1e-9 && worst.1 < 1e-9,
+        "energy {:.2e}, momentum {:.2e}",
+        worst.0,
+        worst.1
+    );
     // Free translation: position = v t in earth axes follows the body's rotation.
     assert!(s.vel.norm() - Vector3::new(1.0, -2.0, 0.5).norm() < 1e-9);
 }
@@ -89,7 +97,9 @@ fn intermediate_axis_is_unstable_and_the_others_are_not() {
         let mut w0 = [eps, eps, eps];
         w0[axis] = 1.0;
         let mut min_along = f64::INFINITY;
-        free(&b, Vector3::from(w0), 60.0, 1e-3, |s| min_along = min_along.min(s.omega[axis]));
+        free(&b, Vector3::from(w0), 60.0, 1e-3, |s| {
+            min_along = min_along.min(s.omega[axis])
+        });
         if unstable {
             // The spin about y flips (Dzhanibekov effect).
             assert!(min_along < -0.9, "y spin did not flip: {min_along}");
@@ -119,7 +129,14 @@ fn fly(seg: Segment, fp: FlightParams, secs: f64) -> (Guidance, State, archytas_
 fn steady_level_turn_load_factor_is_one_over_cos_bank() {
     for bank in [15.0f64, 30.0, 45.0, 60.0] {
         let fp = FlightParams::default();
-        let (_, s, tr) = fly(Segment::Turn { duration: 60.0, bank_deg: bank }, fp, 30.0);
+        let (_, s, tr) = fly(
+            Segment::Turn {
+                duration: 60.0,
+                bank_deg: bank,
+            },
+            fp,
+            30.0,
+        );
         let phi = bank.to_radians();
         // Load factor n = −f_z / g in body axes; side force zero (coordinated); level.
         let n = -tr.specific_force.z / G;
@@ -172,7 +189,11 @@ fn loop_passes_through_vertical() {
     assert!((min_n - top).abs() < 0.05, "{min_n} vs {top}");
     // Back near level and the height regained within the lag of the rate loop.
     let e = s.att.euler_angles();
-    assert!(e.pitch.abs().to_degrees() < 5.0 && s.pos.z.abs() < 5.0, "{e:?} {:?}", s.pos);
+    assert!(
+        e.pitch.abs().to_degrees() < 5.0 && s.pos.z.abs() < 5.0,
+        "{e:?} {:?}",
+        s.pos
+    );
 }
 
 #[test]

@@ -30,7 +30,10 @@ fn wmm_field_at_berlin_is_plausible() {
     // Berlin 2026: about 17.5 µT north, 1.6 µT east (declination ≈ 5°), 46.5 µT down.
     let decl = b.y.atan2(b.x).to_degrees();
     let incl = b.z.atan2(b.x.hypot(b.y)).to_degrees();
-    assert!((3.0..8.0).contains(&decl) && (66.0..70.0).contains(&incl), "{b:?} {decl} {incl}");
+    assert!(
+        (3.0..8.0).contains(&decl) && (66.0..70.0).contains(&incl),
+        "{b:?} {decl} {incl}"
+    );
     assert!((45.0..55.0).contains(&b.norm()));
 }
 

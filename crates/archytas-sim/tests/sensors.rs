@@ -57,20 +57,37 @@ fn allan_recovers_table1_noise_density_and_bias_instability() {
     let seg = [Segment::Still { duration: 7200.0 }];
     let s = run(config(&seg, imu, rate), 11);
     // Only τ with at least 30 independent clusters (the long-τ tail is too noisy to read).
-    let curve: Vec<_> = gyro_x_adev(&s, rate).into_iter().filter(|p| p.tau < 7200.0 / 30.0).collect();
+    let curve: Vec<_> = gyro_x_adev(&s, rate)
+        .into_iter()
+        .filter(|p| p.tau < 7200.0 / 30.0)
+        .collect();
     let np = noise_parameters(&curve).unwrap();
     let n = t.noise_density;
-    assert!((np.angle_random_walk / n - 1.0).abs() < 0.10, "N {} vs {n}", np.angle_random_walk);
+    assert!(
+        (np.angle_random_walk / n - 1.0).abs() < 0.10,
+        "N {} vs {n}",
+        np.angle_random_walk
+    );
     // The model's own curve: white N²/τ plus the Gauss–Markov Allan variance; its minimum over
     // the same τ grid, divided by 0.664 as archytas-calib does, is the configured B.
     let model = |tau: f64| (n * n / tau + gauss_markov_avar(t.bias_instability, t.correlation_time_s, tau)).sqrt();
     let b_model = curve.iter().map(|p| model(p.tau)).fold(f64::INFINITY, f64::min) / 0.664;
-    assert!((np.bias_instability / b_model - 1.0).abs() < 0.10, "B {} vs {b_model}", np.bias_instability);
+    assert!(
+        (np.bias_instability / b_model - 1.0).abs() < 0.10,
+        "B {} vs {b_model}",
+        np.bias_instability
+    );
     // And the curve follows the model within 3 standard errors of an Allan deviation
     // estimate, ≈ 3/√(T/τ) (T/τ independent clusters).
     for p in &curve {
         let tol = 3.0 / (7200.0 / p.tau).sqrt();
-        assert!((p.adev / model(p.tau) - 1.0).abs() < tol, "τ {} {} vs {}", p.tau, p.adev, model(p.tau));
+        assert!(
+            (p.adev / model(p.tau) - 1.0).abs() < tol,
+            "τ {} {} vs {}",
+            p.tau,
+            p.adev,
+            model(p.tau)
+        );
     }
 }
 
@@ -86,8 +103,17 @@ fn allan_recovers_white_noise_and_rate_random_walk() {
     let seg = [Segment::Still { duration: 20_000.0 }];
     let s = run(config(&seg, gyro_only(t), rate), 5);
     let np = noise_parameters(&gyro_x_adev(&s, rate)).unwrap();
-    assert!((np.angle_random_walk / n - 1.0).abs() < 0.10, "N {}", np.angle_random_walk);
-    assert!((np.rate_random_walk / k - 1.0).abs() < 0.10, "K {} slopes {:?}", np.rate_random_walk, np.slopes);
+    assert!(
+        (np.angle_random_walk / n - 1.0).abs() < 0.10,
+        "N {}",
+        np.angle_random_walk
+    );
+    assert!(
+        (np.rate_random_walk / k - 1.0).abs() < 0.10,
+        "K {} slopes {:?}",
+        np.rate_random_walk,
+        np.slopes
+    );
 }
 
 #[test]
@@ -105,7 +131,9 @@ fn allan_peak_recovers_gauss_markov_sigma() {
     let s = run(config(&seg, gyro_only(t), rate), 8);
     let curve = gyro_x_adev(&s, rate);
     let peak = curve.iter().filter(|p| p.tau > 2.0).map(|p| p.adev).fold(0.0, f64::max);
-    let unit_peak = (1..2000).map(|i| gauss_markov_avar(1.0, tc, i as f64 * 0.1).sqrt()).fold(0.0, f64::max);
+    let unit_peak = (1..2000)
+        .map(|i| gauss_markov_avar(1.0, tc, i as f64 * 0.1).sqrt())
+        .fold(0.0, f64::max);
     let recovered = peak / unit_peak;
     assert!((unit_peak - 0.62).abs() < 0.01, "{unit_peak}");
     assert!((recovered / sigma - 1.0).abs() < 0.10, "σ {recovered}");
@@ -113,7 +141,15 @@ fn allan_peak_recovers_gauss_markov_sigma() {
 
 /// Segments that turn the sensor about many axes (for the magnetometer fit).
 fn tumble() -> Vec<Segment> {
-    let axes = [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.0, 0.0, 1.0], [1.0, -1.0, 1.0]];
+    let axes = [
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, -1.0, 1.0],
+    ];
     axes.iter()
         .map(|&axis| Segment::Rotate {
             duration: 8.0,
@@ -173,7 +209,20 @@ fn six_face_fit_recovers_accelerometer_bias_scale_and_misalignment() {
     };
     let x = [1.0, 0.0, 0.0];
     let y = [0.0, 1.0, 0.0];
-    let seg = [still, rot(x, 90.0), still, rot(x, 90.0), still, rot(x, 90.0), still, rot(x, 90.0), rot(y, 90.0), still, rot(y, 180.0), still];
+    let seg = [
+        still,
+        rot(x, 90.0),
+        still,
+        rot(x, 90.0),
+        still,
+        rot(x, 90.0),
+        still,
+        rot(x, 90.0),
+        rot(y, 90.0),
+        still,
+        rot(y, 180.0),
+        still,
+    ];
     let out = run(config(&seg, imu, 50.0), 4);
     let mut six = SixFace::new();
     // One mean per still segment.
@@ -181,7 +230,10 @@ fn six_face_fit_recovers_accelerometer_bias_scale_and_misalignment() {
     for s in &seg {
         let d = s.duration(&FlightParams::default());
         if matches!(s, Segment::Still { .. }) {
-            let rows: Vec<_> = out.iter().filter(|r| r.truth.t > t0 + 0.5 && r.truth.t < t0 + d - 0.5).collect();
+            let rows: Vec<_> = out
+                .iter()
+                .filter(|r| r.truth.t > t0 + 0.5 && r.truth.t < t0 + d - 0.5)
+                .collect();
             let mean = rows.iter().fold(Vector3::zeros(), |a, r| a + r.accel) * (1.0 / rows.len() as f64);
             six.push(mean);
         }
