@@ -16,7 +16,11 @@
 //! use archytas_sim::{environment::{GpsParams, TemperatureProfile}, Config, Simulator};
 //! use archytas_math::Vector3;
 //!
-//! let segments = [Segment::Still { duration: 1.0 }, Segment::Rotate { duration: 2.0, axis: [0.0, 0.0, 1.0], angle_deg: 90.0 }];
+//! let segments = [
+//!     Segment::Still { duration: 1.0 },
+//!     Segment::Rotate { duration: 2.0, axis: [0.0, 0.0, 1.0], angle_deg: 90.0 },
+//!     Segment::Still { duration: 1.0 },
+//! ];
 //! let cfg = Config {
 //!     mode: Mode::Kinematic,
 //!     segments: &segments,
