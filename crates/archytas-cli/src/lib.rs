@@ -38,6 +38,7 @@ pub mod params;
 pub mod replay;
 pub mod run;
 pub mod sidecar;
+pub mod simulate;
 pub mod tune;
 
 pub use output::write_atomic;

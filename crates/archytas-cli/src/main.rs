@@ -1,7 +1,7 @@
 //! `archytas`: replay filters over IMU logs, evaluate them against ground truth, calibrate.
 //! Each subcommand lives in its own module of the library; this file only dispatches.
 
-use archytas_cli::{calibrate, eval, output, replay, tune};
+use archytas_cli::{calibrate, eval, output, replay, simulate, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -9,7 +9,7 @@ use std::process::ExitCode;
 #[command(
     name = "archytas",
     version,
-    about = "Archytas AHRS host tool: replay, eval, calibrate, tune"
+    about = "Archytas AHRS host tool: replay, eval, calibrate, tune, simulate"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -30,6 +30,9 @@ enum Command {
     /// Tune a filter's parameters over a grid with cross-validation by trial (leave-one-trial-out
     /// by default): reports each trial's held-out score, the CV mean, and the training figure.
     Tune(tune::TuneArgs),
+    /// Run an archytas-sim scenario (TOML/JSON) and write its log with exact truth (frame NED)
+    /// in the fixture format, plus a JSON sidecar and an auxiliary GPS/thermometer file.
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => eval::command(a),
         Command::Calibrate(a) => calibrate::command(a),
         Command::Tune(a) => tune::command(a),
+        Command::Simulate(a) => simulate::command(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -638,7 +638,8 @@ impl<T: Real> Dcm<T> {
         // a nearly parallel v leaves a cross product of rounding errors, not ⊥ d once scaled up.
         let across = |v: Vector3<T>| {
             let c = d.cross(v);
-            if !(c.norm_squared() >= T::lit(1e-6) * v.norm_squared()) {
+            let (c2, limit) = (c.norm_squared(), T::lit(1e-6) * v.norm_squared());
+            if c2.is_nan() || c2 < limit {
                 return None;
             }
             let c = c - d * c.dot(d);
