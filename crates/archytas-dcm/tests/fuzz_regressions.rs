@@ -12,7 +12,7 @@ use archytas_math::{Estimator, Vector3};
 fn alignment_with_the_field_along_gravity_stays_orthonormal() {
     for (acc, mag) in [
         (Vector3::new(5.0f32, -2.0, 9.0), Vector3::new(5.0, -2.0, 9.0)),
-        (Vector3::new(5.0, -2.0, 9.0), Vector3::new(-5.0, 2.0, -9.0000005)),
+        (Vector3::new(5.0, -2.0, 9.0), Vector3::new(-5.0, 2.0, -9.000_001)),
         (Vector3::new(0.0, 0.0, -9.81), Vector3::new(1e-6, 0.0, 44.0)),
     ] {
         let mut f = Dcm::<f32>::tuned();
