@@ -17,6 +17,7 @@ use crate::imu;
 use crate::profile::{MagProfile, ProfileError, Storage};
 use crate::pstr;
 use archytas_math::{Estimator, EulerAngles, Vector3};
+use archytas_protocol::{cmd, text};
 use embedded_hal::i2c::I2c;
 
 /// A free-running microsecond clock (wraps at 2³²).
@@ -61,19 +62,8 @@ pub mod marks {
     pub const UPDATE_DONE: u8 = 13;
 }
 
-/// Bits of the `,ST:` status field.
-pub mod status {
-    /// The gyro read failed (sample skipped).
-    pub const GYRO_FAIL: u8 = 1;
-    /// The accelerometer read failed (sample skipped).
-    pub const ACCEL_FAIL: u8 = 2;
-    /// The magnetometer read failed (heading not updated).
-    pub const MAG_FAIL: u8 = 4;
-    /// The filter rejected part of the sample (its `UpdateFlags::any_rejected`).
-    pub const REJECTED: u8 = 8;
-    /// The loop overran (dt > 2 periods).
-    pub const OVERRUN: u8 = 16;
-}
+/// Bits of the `,ST:` status field (defined in `archytas-protocol`).
+pub use archytas_protocol::status;
 
 /// Loop period, µs (50 Hz, seed §5).
 pub const PERIOD_US: u32 = 20_000;
@@ -168,20 +158,20 @@ impl<F: Estimator<f32>> App<F> {
     /// the commands received meanwhile.
     #[inline(never)]
     pub fn boot<I: I2c, C: Clock, S: Serial, E: Storage, P: Probe>(&mut self, b: &mut Board<I, C, S, E, P>) {
-        b.serial.write_pstr(pstr!(b"!BOOT:archytas\r\n"));
+        b.serial.write_pstr(pstr!(text::BOOT));
         while let Err(addr) = imu::init(&mut b.i2c) {
-            b.serial.write_pstr(pstr!(b"!ERR:no answer from I2C address "));
+            b.serial.write_pstr(pstr!(text::ERR_NO_ANSWER));
             write_u16(&mut b.serial, addr as u16);
-            b.serial.write_pstr(pstr!(b"\r\n"));
+            b.serial.write_pstr(pstr!(text::EOL));
             wait_us(&mut b.clock, 1_000_000);
         }
         match MagProfile::load(&mut b.storage) {
             Ok(p) if p.is_plausible(MAG_MIN_SPAN) => {
                 self.profile = p;
-                b.serial.write_pstr(pstr!(b"!MAG:profile loaded\r\n"));
+                b.serial.write_pstr(pstr!(text::MAG_LOADED));
             }
-            Err(ProfileError::Empty) => b.serial.write_pstr(pstr!(b"!MAG:no profile, seed defaults\r\n")),
-            _ => b.serial.write_pstr(pstr!(b"!MAG:corrupt profile ignored\r\n")),
+            Err(ProfileError::Empty) => b.serial.write_pstr(pstr!(text::MAG_NONE)),
+            _ => b.serial.write_pstr(pstr!(text::MAG_CORRUPT)),
         }
         while !self.startup_calibration(b) {}
         self.filter.reset();
@@ -197,14 +187,14 @@ impl<F: Estimator<f32>> App<F> {
         &mut self,
         b: &mut Board<I, C, S, E, P>,
     ) -> bool {
-        b.serial.write_pstr(pstr!(b"!CAL:keep level and still\r\n"));
+        b.serial.write_pstr(pstr!(text::CAL_START));
         let mut sum = [0i32; 6];
         let mut moved = false;
         // The first readings are kept in `offset` until the mean replaces them.
         for k in 0..STARTUP_SAMPLES as u8 {
             wait_us(&mut b.clock, PERIOD_US);
             if self.read_gyro_accel(&mut b.i2c) != 0 {
-                b.serial.write_pstr(pstr!(b"!ERR:read failed during calibration\r\n"));
+                b.serial.write_pstr(pstr!(text::ERR_READ_CAL));
                 return false;
             }
             for (i, ((&v, f), s)) in self
@@ -235,17 +225,16 @@ impl<F: Estimator<f32>> App<F> {
         let tol = LEVEL_TOLERANCE as u16;
         let level = o[3].unsigned_abs() <= tol && o[4].unsigned_abs() <= tol && o[5].unsigned_abs() <= 2 * tol;
         if moved {
-            b.serial
-                .write_pstr(pstr!(b"!ERR:board moved during calibration, retrying\r\n"));
+            b.serial.write_pstr(pstr!(text::ERR_MOVED));
             return false;
         }
         if !level {
-            b.serial.write_pstr(pstr!(b"!ERR:board not level, retrying\r\n"));
+            b.serial.write_pstr(pstr!(text::ERR_NOT_LEVEL));
             return false;
         }
-        b.serial.write_pstr(pstr!(b"!CAL:ok,OFS:"));
+        b.serial.write_pstr(pstr!(text::CAL_OK));
         write_list(&mut b.serial, &self.offset);
-        b.serial.write_pstr(pstr!(b"\r\n"));
+        b.serial.write_pstr(pstr!(text::EOL));
         true
     }
 
@@ -338,35 +327,33 @@ impl<F: Estimator<f32>> App<F> {
     fn commands<I: I2c, C: Clock, S: Serial, E: Storage, P: Probe>(&mut self, b: &mut Board<I, C, S, E, P>) {
         while let Some(c) = b.serial.read_byte() {
             match c {
-                b'a' => self.modes ^= MODE_AN,
-                b'd' => self.modes ^= MODE_DCM,
-                b'x' if self.calibrating => {
+                cmd::TOGGLE_AN => self.modes ^= MODE_AN,
+                cmd::TOGGLE_DCM => self.modes ^= MODE_DCM,
+                cmd::MAGCAL_ABORT if self.calibrating => {
                     self.calibrating = false;
-                    b.serial.write_pstr(pstr!(b"!MAGCAL:aborted\r\n"));
+                    b.serial.write_pstr(pstr!(text::MAGCAL_ABORTED));
                 }
-                b'c' if !self.calibrating => {
+                cmd::MAGCAL if !self.calibrating => {
                     self.calibrating = true;
                     self.cal = MagProfile {
                         min: [i16::MAX; 3],
                         max: [i16::MIN; 3],
                     };
-                    b.serial.write_pstr(pstr!(
-                        b"!MAGCAL:start, turn the board in all directions, then send c\r\n"
-                    ));
+                    b.serial.write_pstr(pstr!(text::MAGCAL_START));
                 }
-                b'c' => {
+                cmd::MAGCAL => {
                     self.calibrating = false;
                     let p = self.cal;
                     if p.is_plausible(MAG_MIN_SPAN) {
                         p.store(&mut b.storage);
                         self.profile = p;
-                        b.serial.write_pstr(pstr!(b"!MAGCAL:saved,MIN:"));
+                        b.serial.write_pstr(pstr!(text::MAGCAL_SAVED));
                         write_list(&mut b.serial, &p.min);
-                        b.serial.write_pstr(pstr!(b",MAX:"));
+                        b.serial.write_pstr(pstr!(text::MAGCAL_MAX));
                         write_list(&mut b.serial, &p.max);
-                        b.serial.write_pstr(pstr!(b"\r\n"));
+                        b.serial.write_pstr(pstr!(text::EOL));
                     } else {
-                        b.serial.write_pstr(pstr!(b"!MAGCAL:rejected, too little rotation\r\n"));
+                        b.serial.write_pstr(pstr!(text::MAGCAL_REJECTED));
                     }
                 }
                 _ => {}
@@ -376,23 +363,23 @@ impl<F: Estimator<f32>> App<F> {
 
     #[inline(never)]
     fn print<S: Sink>(&self, s: &mut S, e: &EulerAngles<f32>, st: u8) {
-        s.write_pstr(pstr!(b"!ANG:"));
+        s.write_pstr(pstr!(text::ANG));
         write_f32_list(s, &[e.roll, e.pitch, e.yaw], RAD_TO_DEG);
         if self.modes & MODE_AN != 0 {
-            s.write_pstr(pstr!(b",AN:"));
+            s.write_pstr(pstr!(text::AN));
             write_list(s, &self.raw);
-            s.write_pstr(pstr!(b",DT:"));
+            s.write_pstr(pstr!(text::DT));
             write_u16(s, self.dt_us);
         }
         if self.modes & MODE_DCM != 0 {
-            s.write_pstr(pstr!(b",DCM:"));
+            s.write_pstr(pstr!(text::DCM));
             write_f32_list(s, self.filter.dcm().m.as_flattened(), 1.0);
         }
         if st != 0 {
-            s.write_pstr(pstr!(b",ST:"));
+            s.write_pstr(pstr!(text::ST));
             write_u16(s, st as u16);
         }
-        s.write_pstr(pstr!(b"\r\n"));
+        s.write_pstr(pstr!(text::EOL));
     }
 }
 

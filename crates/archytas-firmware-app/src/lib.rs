@@ -11,10 +11,14 @@
 #![deny(missing_docs)]
 
 pub mod app;
-pub mod fmt;
 pub mod imu;
-pub mod pgm;
 pub mod profile;
+
+/// The output formatter, shared with the host (it lives in `archytas-protocol`).
+pub use archytas_protocol::fmt;
+/// Strings in program memory (from `archytas-protocol`).
+pub use archytas_protocol::pgm;
+pub use archytas_protocol::pstr;
 
 pub use app::{App, Board, Clock, Probe, Serial};
 pub use fmt::Sink;

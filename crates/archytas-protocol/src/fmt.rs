@@ -7,7 +7,7 @@
 
 use crate::pgm::PStr;
 
-/// A byte sink (the serial port, or a buffer in tests).
+/// A byte sink (the serial port, a line buffer, or any `core::fmt::Write` through [`FmtSink`]).
 pub trait Sink {
     /// Queues one byte for output (may block until there is room).
     fn write_byte(&mut self, b: u8);
@@ -57,6 +57,11 @@ fn put_u16<S: Sink + ?Sized>(s: &mut S, mut v: u16, min_digits: u8, point: bool)
         s.write_byte(d[i]);
         i += 1;
     }
+}
+
+/// Writes `h` hundredths with two decimals (`h` = 1234 → `12.34`, 5 → `0.05`).
+pub fn put_hundredths<S: Sink + ?Sized>(s: &mut S, h: u16) {
+    put_u16(s, h, 3, true);
 }
 
 /// Writes a `u16` in decimal.
@@ -168,6 +173,33 @@ impl<const N: usize> Sink for LineBuf<N> {
         } else {
             self.dropped += 1;
         }
+    }
+}
+
+/// A [`Sink`] over a [`core::fmt::Write`] (bytes must form UTF-8 text: the protocol is ASCII; a
+/// byte ≥ 0x80 is written as U+FFFD). The first write error is kept in [`FmtSink::error`].
+pub struct FmtSink<W> {
+    /// The writer.
+    pub inner: W,
+    /// Whether a write failed.
+    pub error: bool,
+}
+
+impl<W: core::fmt::Write> FmtSink<W> {
+    /// Wraps `inner`.
+    pub fn new(inner: W) -> Self {
+        FmtSink { inner, error: false }
+    }
+}
+
+impl<W: core::fmt::Write> Sink for FmtSink<W> {
+    fn write_byte(&mut self, b: u8) {
+        let c = if b.is_ascii() {
+            b as char
+        } else {
+            char::REPLACEMENT_CHARACTER
+        };
+        self.error |= self.inner.write_char(c).is_err();
     }
 }
 

@@ -59,13 +59,23 @@ unsafe fn read(p: *const u8) -> u8 {
     unsafe { *p }
 }
 
-/// A [`PStr`] for a byte-string literal (at most 255 bytes), in program memory on AVR.
+/// A [`PStr`] for a constant byte string (a literal or a `&[u8]` constant such as those of
+/// [`text`](crate::text); at most 255 bytes), in program memory on AVR.
 #[macro_export]
 macro_rules! pstr {
-    ($s:literal) => {{
-        const N: usize = $s.len();
+    ($s:expr) => {{
+        const B: &[u8] = $s;
+        const N: usize = B.len();
         #[cfg_attr(target_arch = "avr", link_section = ".progmem.data")]
-        static S: [u8; N] = *$s;
+        static S: [u8; N] = {
+            let mut a = [0u8; N];
+            let mut i = 0;
+            while i < N {
+                a[i] = B[i];
+                i += 1;
+            }
+            a
+        };
         // SAFETY: `S` is an immutable static (in program memory on AVR); N ≤ 255 by the assert.
         const _: () = assert!(N <= 255);
         unsafe { $crate::pgm::PStr::new(S.as_ptr(), N as u8) }
@@ -77,6 +87,8 @@ mod tests {
     #[test]
     fn reads_back() {
         let p = crate::pstr!(b"!BOOT\r\n");
+        let q = crate::pstr!(crate::text::BOOT);
+        assert_eq!(q.len(), crate::text::BOOT.len());
         let mut v = [0u8; 7];
         let mut i = 0;
         p.for_each(|b| {
