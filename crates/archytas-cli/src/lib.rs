@@ -8,6 +8,7 @@ pub mod filters;
 pub mod log;
 pub mod metrics;
 pub mod run;
+pub mod station;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

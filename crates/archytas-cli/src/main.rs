@@ -58,6 +58,9 @@ enum Command {
     /// Fit a calibration profile from a log (gyro bias from still parts, magnetometer hard/soft
     /// iron from the whole log, accelerometer from still faces) and print residuals and coverage.
     Calibrate(archytas_cli::calibrate::CalibrateArgs),
+    /// Ground station: the board's (or the simulated firmware's, --sim) attitude live in a local
+    /// web page; records CSV; replays a log through filters next to its ground truth.
+    Station(archytas_station::Args),
 }
 
 fn parse_frame(s: &str) -> Result<Frame, String> {
@@ -90,6 +93,13 @@ fn main() -> ExitCode {
             frame,
         } => eval(logs, &filters, no_mag, frame),
         Command::Calibrate(args) => archytas_cli::calibrate::command(&args).map_err(Failure),
+        Command::Station(args) => match archytas_cli::station::command(&args) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                eprintln!("archytas: error: {}", e.message);
+                return ExitCode::from(e.code);
+            }
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
