@@ -29,7 +29,8 @@ const CF = [Math.cos(EL) * Math.cos(AZ), Math.cos(EL) * Math.sin(AZ), Math.sin(E
 const CR = [-Math.sin(AZ), Math.cos(AZ), 0];
 const CU = [CR[1] * CF[2] - CR[2] * CF[1], CR[2] * CF[0] - CR[0] * CF[2], CR[0] * CF[1] - CR[1] * CF[0]];
 function project(p, cx, cy, k) {
-  return [cx + k * dot(p, CR), cy + k * dot(p, CU), dot(p, CF)];
+  // CU points up (away from earth down): canvas y grows downwards.
+  return [cx + k * dot(p, CR), cy - k * dot(p, CU), dot(p, CF)];
 }
 
 function drawModel() {
