@@ -118,7 +118,7 @@ function drawCompass() {
     const big = a % 30 === 0; g.beginPath();
     g.moveTo(0, -r); g.lineTo(0, -r + (big ? 12 : 6)); g.stroke();
     if (a % 90 === 0) { g.fillStyle = a === 0 ? "#ff5a4e" : "#dde3ea"; g.fillText("NESW"[a / 90], 0, -r + 28); }
-    else if (big) { g.font = "10px sans-serif"; g.fillText(String(a), 0, -r + 24); g.font = "bold 14px sans-serif"; }
+    else if (big) { g.fillStyle = "#dde3ea"; g.font = "10px sans-serif"; g.fillText(String(a), 0, -r + 24); g.font = "bold 14px sans-serif"; }
     g.rotate(10 * D);
   }
   g.restore();

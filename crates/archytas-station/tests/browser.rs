@@ -212,7 +212,7 @@ fn page_in_headless_chromium() {
     // The pty is made after Chromium started: its master fd must not leak into the browser
     // (it would keep the port alive after the test closes it).
     let link = dir.join("tty");
-    let mut master = new_port(&link);
+    let master = new_port(&link);
     let st = start(
         Source::Serial {
             path: link.display().to_string(),

@@ -215,14 +215,15 @@ fn latency_and_load_figures() {
             t0.elapsed().as_secs_f64()
         });
         let last_yaw = ((n - 1) % 36000) as f64 / 100.0 - 180.0;
-        let (mut frames, mut newest) = (0u64, Value::Null);
+        let mut frames = 0u64;
+        let newest;
         let t0 = Instant::now();
         loop {
             let v = tokio::time::timeout(Duration::from_secs(5), next_json(&mut s)).await.expect("frames stopped");
             if v["t"] == "ang" {
                 frames += 1;
-                newest = v["rpy"][2].clone();
                 if v["seq"].as_u64() == Some(base + n) {
+                    newest = v["rpy"][2].clone();
                     break;
                 }
             }
