@@ -236,6 +236,7 @@ fn latency_and_load_figures() {
             "load: {n} lines at 1 kHz written in {wrote:.2} s; parsed {lines}, errors {errors}; {frames} frames reached the client, the last with yaw {newest} (sent {last_yaw:.2})"
         );
         assert_eq!((lines, errors), (n, 0), "lines dropped or garbled at the parser");
-        assert_eq!(newest.as_f64(), Some(last_yaw));
+        // The newest sample: the last line's yaw (printed with two decimals).
+        assert!((newest.as_f64().unwrap() - last_yaw).abs() < 1e-9, "{newest} vs {last_yaw}");
     });
 }
