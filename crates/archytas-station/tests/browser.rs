@@ -81,10 +81,14 @@ async fn wait_js(c: &Client, script: &str, ok: impl Fn(&Value) -> bool) -> Value
     }
 }
 
-/// Whether `v` is an array of these numbers.
+/// Whether `v` is an array of these numbers (to 1e-9: the page has the printed decimals).
 fn same(v: &Value, want: &[f64]) -> bool {
-    v.as_array()
-        .is_some_and(|a| a.len() == want.len() && a.iter().zip(want).all(|(x, w)| x.as_f64() == Some(*w)))
+    v.as_array().is_some_and(|a| {
+        a.len() == want.len()
+            && a.iter()
+                .zip(want)
+                .all(|(x, w)| x.as_f64().is_some_and(|x| (x - w).abs() < 1e-9))
+    })
 }
 
 fn decode(png_bytes: &[u8]) -> (u32, u32, Vec<u8>) {
@@ -352,6 +356,28 @@ async fn drive(c: Client, st: &archytas_station::Station, mut master: TTYPort, l
     tokio::time::sleep(Duration::from_millis(300)).await;
     let full = c.screenshot().await.unwrap();
     std::fs::write(shots_dir().join("page-reconnected.png"), full).unwrap();
+
+    // 2 s at 1 kHz: the page ends on the newest sample.
+    let mut m2 = master.try_clone_native().unwrap();
+    let burst = std::thread::spawn(move || {
+        let t0 = Instant::now();
+        for k in 0..2000u64 {
+            let due = t0 + Duration::from_micros(k * 1000);
+            if let Some(d) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(d);
+            }
+            let yaw = (k % 3600) as f64 / 10.0 - 180.0;
+            m2.write_all(format!("!ANG:5.00,-5.00,{yaw:.2}\r\n").as_bytes())
+                .unwrap();
+        }
+    });
+    burst.join().unwrap();
+    let last_yaw = (1999 % 3600) as f64 / 10.0 - 180.0;
+    wait_js(&c, "return window.station.rpy", |v| same(v, &[5.0, -5.0, last_yaw])).await;
+    let frames = js(&c, "return window.station.frames").await;
+    eprintln!("1 kHz burst: 2000 lines, the page received {frames} frames in all and shows the last sample");
+    assert_eq!(st.hub.counters.errors.load(Ordering::Relaxed), 0);
+    drop(master);
 
     // A probe message proves the log is really read (an empty log would pass vacuously).
     js(&c, "console.warn('archytas-log-probe'); return 0").await;
