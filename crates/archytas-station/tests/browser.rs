@@ -372,7 +372,7 @@ async fn drive(c: Client, st: &archytas_station::Station, mut master: TTYPort, l
         }
     });
     burst.join().unwrap();
-    let last_yaw = (1999 % 3600) as f64 / 10.0 - 180.0;
+    let last_yaw = 1999.0 / 10.0 - 180.0;
     wait_js(&c, "return window.station.rpy", |v| same(v, &[5.0, -5.0, last_yaw])).await;
     let frames = js(&c, "return window.station.frames").await;
     eprintln!("1 kHz burst: 2000 lines, the page received {frames} frames in all and shows the last sample");
