@@ -39,6 +39,7 @@ pub mod replay;
 pub mod run;
 pub mod sidecar;
 pub mod simulate;
+pub mod station;
 pub mod tune;
 
 pub use output::write_atomic;

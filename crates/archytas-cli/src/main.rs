@@ -1,7 +1,8 @@
-//! `archytas`: replay filters over IMU logs, evaluate them against ground truth, calibrate.
+//! `archytas`: replay filters over IMU logs, evaluate them against ground truth, calibrate, tune
+//! with cross-validation, simulate, and the ground station.
 //! Each subcommand lives in its own module of the library; this file only dispatches.
 
-use archytas_cli::{calibrate, eval, output, replay, simulate, tune};
+use archytas_cli::{calibrate, eval, output, replay, simulate, station, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -9,7 +10,7 @@ use std::process::ExitCode;
 #[command(
     name = "archytas",
     version,
-    about = "Archytas AHRS host tool: replay, eval, calibrate, tune, simulate"
+    about = "Archytas AHRS host tool: replay, eval, calibrate, tune, simulate, station"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -33,6 +34,9 @@ enum Command {
     /// Run an archytas-sim scenario (TOML/JSON) and write its log with exact truth (frame NED)
     /// in the fixture format, plus a JSON sidecar and an auxiliary GPS/thermometer file.
     Simulate(simulate::SimulateArgs),
+    /// Ground station: the board's (or the simulated firmware's, --sim) attitude live in a local
+    /// web page; records CSV; replays a log through filters next to its ground truth.
+    Station(archytas_station::Args),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +48,13 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate::command(a),
         Command::Tune(a) => tune::command(a),
         Command::Simulate(a) => simulate::command(a),
+        Command::Station(a) => match station::command(a) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                eprintln!("archytas: error: {}", e.message);
+                return ExitCode::from(e.code);
+            }
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
