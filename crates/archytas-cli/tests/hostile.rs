@@ -439,7 +439,7 @@ fn every_hostile_log_is_refused_with_file_line_column_and_exit_2() {
         let stderr = String::from_utf8_lossy(&replay.stderr).into_owned();
         let eval_err = String::from_utf8_lossy(&eval.stderr).into_owned();
         if std::env::var_os("ARCHYTAS_HOSTILE_REPORT").is_some() {
-            // The rows of docs/reliability-parts/cli.md.
+            // The rows of docs/reliability.md (the host tool).
             let msg = if c.eval_only { &eval_err } else { &stderr };
             let msg = msg.trim().replace(&format!("{}/", d.display()), "").replace('|', "\\|");
             println!(
