@@ -289,8 +289,13 @@ impl<T: RealField + Copy> PositionFilter<T> {
             return Err(KalmanError::NonFiniteResult);
         }
         let mut x_axis = self.x_axis;
+        // The ceiling bounds growth only: a prediction never makes a variance smaller than it was
+        // (with a tiny r the ceiling r/(100 ε) can lie below the current variances, and limiting
+        // to it would shrink P without a measurement and break its definiteness).
+        let prior = x_axis.covariance().diagonal();
+        let ceiling = self.variance_ceiling().zip_map(&prior, |c, p| c.max(p));
         x_axis.predict(f, q)?;
-        let variance_limited = x_axis.limit_variances(&self.variance_ceiling());
+        let variance_limited = x_axis.limit_variances(&ceiling);
         self.x_axis = x_axis;
         self.y_axis = y;
         Ok(Prediction { variance_limited })
