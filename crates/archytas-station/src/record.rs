@@ -28,6 +28,8 @@ pub const MAG_UT_PER_COUNT: [f64; 3] = [100.0 / 1100.0, 100.0 / 1100.0, 100.0 / 
 pub struct Recorder {
     path: PathBuf,
     out: csv::Writer<BufWriter<File>>,
+    /// The last time written, s.
+    last_t: f64,
 }
 
 impl Recorder {
@@ -50,6 +52,7 @@ impl Recorder {
         Ok(Recorder {
             path: path.to_path_buf(),
             out,
+            last_t: f64::NEG_INFINITY,
         })
     }
 
@@ -58,8 +61,12 @@ impl Recorder {
         &self.path
     }
 
-    /// Appends (and flushes) the row of one `!ANG:` line that arrived at `t` s.
+    /// Appends (and flushes) the row of one `!ANG:` line that arrived at `t` s. Lines that arrive
+    /// in one burst (a serial buffer read at once) get times at least 10 µs apart (the log reader
+    /// needs 1 µs, with margin for the printed decimals), so the recording always reads back.
     pub fn write(&mut self, t: f64, a: &Ang) -> io::Result<()> {
+        let t = t.max(self.last_t + 1e-5);
+        self.last_t = t;
         let mut v = [f64::NAN; 15];
         v[0] = t;
         if let Some(r) = a.raw {
