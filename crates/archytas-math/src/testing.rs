@@ -213,6 +213,21 @@ pub struct Report {
     pub recovered: u64,
 }
 
+impl Report {
+    /// Folds `other` into `self`: counts added, worst values kept (for one figure over several
+    /// seeds).
+    pub fn merge(&mut self, other: &Report) {
+        self.samples += other.samples;
+        self.hostile += other.hostile;
+        self.bursts += other.bursts;
+        self.recovered += other.recovered;
+        self.worst_norm = self.worst_norm.max(other.worst_norm);
+        self.worst_ortho = self.worst_ortho.max(other.worst_ortho);
+        self.worst_error_after_burst = self.worst_error_after_burst.max(other.worst_error_after_burst);
+        self.worst_recovery = self.worst_recovery.max(other.worst_recovery);
+    }
+}
+
 /// The burst campaign: a still body at a random attitude (from `seed`), `warmup` s of clean
 /// samples at 100 Hz, then bursts of 1–`max_burst` hostile samples (each sample hostile in one
 /// or more of gyro, accelerometer, magnetometer, `dt`; the magnetometer sometimes absent), each

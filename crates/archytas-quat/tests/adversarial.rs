@@ -3,7 +3,7 @@
 //! long spin, through `archytas_math::testing`. Long runs: `ARCHYTAS_SOAK=1`.
 
 mod common;
-use archytas_math::testing::{burst_campaign, error_deg, soak, spin, Burst};
+use archytas_math::testing::{burst_campaign, error_deg, soak, spin, Burst, Report};
 use archytas_math::{Estimator, Frame, Quaternion, Real, UnitQuaternion, UpdateFlags, Vector3};
 use archytas_quat::{Params, Propagation, QuatAhrs};
 use common::incl_err_deg;
@@ -144,9 +144,7 @@ fn first_output_on_the_fixture_logs_is_aligned() {
 
 fn campaign<T: Real>(name: &str, mk: fn() -> QuatAhrs<T>, kind: Burst, clean: f64, recover: f64, n: (u64, u64)) {
     let n = soak(n.0, n.1);
-    let (mut total, mut hostile, mut worst_rec, mut worst_err, mut worst_o, mut worst_n) =
-        (0, 0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let mut recovered = 0;
+    let mut all = Report::default();
     for seed in 0..4 {
         let mut f = mk();
         let rep = burst_campaign(&mut f, 0xA5C0 + seed, n / 4, kind, 300.0, 100, clean, recover)
@@ -154,22 +152,25 @@ fn campaign<T: Real>(name: &str, mk: fn() -> QuatAhrs<T>, kind: Burst, clean: f6
         // The raw strapdown quaternion too (seed mode keeps it near 1 without normalising).
         let raw = (f.strapdown_norm().to_f64() - 1.0).abs();
         assert!(raw < 1e-3, "{name}: |q| - 1 = {raw}");
-        recovered += rep.recovered;
-        total += rep.samples;
-        hostile += rep.hostile;
-        worst_rec = worst_rec.max(rep.worst_recovery);
-        worst_err = worst_err.max(rep.worst_error_after_burst);
-        worst_o = worst_o.max(rep.worst_ortho);
-        worst_n = worst_n.max(rep.worst_norm);
+        all.merge(&rep);
     }
     eprintln!(
-        "{name} {kind:?}: {total} samples ({hostile} hostile), worst error after a burst {worst_err:.3} deg, \
-         worst recovery {worst_rec:.2} s, worst |RtR-I| {worst_o:e}, worst ||q|-1| {worst_n:e}, STATE_RECOVERED on {recovered}"
+        "{name} {kind:?}: {} samples ({} hostile), worst error after a burst {:.3} deg, worst recovery {:.2} s, \
+         worst |RtR-I| {:e}, worst ||q|-1| {:e}, STATE_RECOVERED on {}",
+        all.samples,
+        all.hostile,
+        all.worst_error_after_burst,
+        all.worst_recovery,
+        all.worst_ortho,
+        all.worst_norm,
+        all.recovered
     );
     // It was raised on 847 k of 1.2 M hostile samples (`Dcm::tuned`, the DCM frozen).
     assert!(
-        recovered * 1000 <= hostile,
-        "{name}: STATE_RECOVERED on {recovered} of {hostile}"
+        all.recovered * 1000 <= all.hostile,
+        "{name}: STATE_RECOVERED on {} of {}",
+        all.recovered,
+        all.hostile
     );
 }
 
