@@ -43,13 +43,33 @@ pub fn scored_rows(log: &Log) -> usize {
     log.rows.iter().filter(|r| r.moving && r.truth.is_some()).count()
 }
 
-/// The subcommand: the table on stdout, or the message for exit code 2 and nothing printed.
-pub fn command(a: &EvalArgs) -> Result<(), String> {
-    let inputs = if a.logs.is_empty() {
+/// The logs to score: `paths` (files or directories; the bundled fixtures when empty), each read
+/// and checked, its frame resolved (`frame` overrides the metadata), and refused when no row is
+/// scored; `purpose` ends that message (e.g. "nothing to evaluate").
+pub fn read_scored_logs(paths: &[PathBuf], frame: Option<Frame>, purpose: &str) -> Result<Vec<(Log, Frame)>, String> {
+    let inputs = if paths.is_empty() {
         vec![crate::fixtures_dir()]
     } else {
-        a.logs.clone()
+        paths.to_vec()
     };
+    log::read_logs(&inputs)
+        .map_err(|e| e.to_string())?
+        .into_iter()
+        .map(|l| {
+            let f = l.frame_or(frame).map_err(|e| e.to_string())?;
+            if scored_rows(&l) == 0 {
+                return Err(format!(
+                    "{}: no scored samples (no row has moving = 1 and a ground-truth quaternion): {purpose}",
+                    l.path.display()
+                ));
+            }
+            Ok((l, f))
+        })
+        .collect()
+}
+
+/// The subcommand: the table on stdout, or the message for exit code 2 and nothing printed.
+pub fn command(a: &EvalArgs) -> Result<(), String> {
     let specs: Vec<&FilterSpec> = if a.filters.is_empty() {
         filters::FILTERS.iter().collect()
     } else {
@@ -65,20 +85,7 @@ pub fn command(a: &EvalArgs) -> Result<(), String> {
         }
         (false, _) => return Err("--param needs exactly one --filter".into()),
     };
-    let logs: Vec<(Log, Frame)> = log::read_logs(&inputs)
-        .map_err(|e| e.to_string())?
-        .into_iter()
-        .map(|l| {
-            let f = l.frame_or(a.frame).map_err(|e| e.to_string())?;
-            if scored_rows(&l) == 0 {
-                return Err(format!(
-                    "{}: no scored samples (no row has moving = 1 and a ground-truth quaternion): nothing to evaluate",
-                    l.path.display()
-                ));
-            }
-            Ok((l, f))
-        })
-        .collect::<Result<_, String>>()?;
+    let logs = read_scored_logs(&a.logs, a.frame, "nothing to evaluate")?;
     let jobs: Vec<(usize, usize)> = (0..specs.len())
         .flat_map(|s| (0..logs.len()).map(move |l| (s, l)))
         .collect();

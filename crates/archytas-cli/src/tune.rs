@@ -10,7 +10,7 @@
 //! Folds are assigned round-robin over the logs sorted by name: deterministic, no random seed.
 
 use crate::filters::FilterContext;
-use crate::log::{self, Log};
+use crate::log::Log;
 use crate::metrics::{self, Metrics};
 use crate::params::{self, Tunable};
 use crate::run;
@@ -271,25 +271,7 @@ pub fn command(a: &TuneArgs) -> Result<(), String> {
     let points = grid(&a.params);
     let ctx0 = FilterContext::default();
     tunable.build(&ctx0, &points[0])?; // names and values checked before any log is read
-    let inputs = if a.logs.is_empty() {
-        vec![crate::fixtures_dir()]
-    } else {
-        a.logs.clone()
-    };
-    let mut logs: Vec<(Log, Frame)> = log::read_logs(&inputs)
-        .map_err(|e| e.to_string())?
-        .into_iter()
-        .map(|l| {
-            let f = l.frame_or(a.frame).map_err(|e| e.to_string())?;
-            if crate::eval::scored_rows(&l) == 0 {
-                return Err(format!(
-                    "{}: no scored samples (no row has moving = 1 and a ground-truth quaternion): nothing to tune on",
-                    l.path.display()
-                ));
-            }
-            Ok((l, f))
-        })
-        .collect::<Result<_, String>>()?;
+    let mut logs = crate::eval::read_scored_logs(&a.logs, a.frame, "nothing to tune on")?;
     logs.sort_by(|x, y| x.0.name.cmp(&y.0.name));
     if logs.len() < 2 {
         return Err("cross-validation needs at least two logs (trials)".into());
