@@ -197,7 +197,7 @@ fn best(scores: &[Vec<f64>], trials: &[usize]) -> (usize, f64) {
     for (g, row) in scores.iter().enumerate() {
         let m = trials.iter().map(|&t| row[t]).sum::<f64>() / trials.len() as f64;
         let m = if m.is_nan() { f64::INFINITY } else { m };
-        if m < best.1 || (g == 0 && m == f64::INFINITY) {
+        if m < best.1 {
             best = (g, m);
         }
     }
