@@ -57,7 +57,10 @@ fn rt() -> tokio::runtime::Runtime {
 #[test]
 fn websocket_accepts_only_the_pages_origin() {
     let (mut master, st, _) = pty_station();
-    rt().block_on(async {
+    let rt = rt();
+    // The page sockets stay open until their commands are read from the port: closing a socket
+    // with unread pushes in it resets the connection, which may drop a command still in flight.
+    let _open = rt.block_on(async {
         for bad in ["http://evil.example", "http://localhost.evil.example:80", "null", ""] {
             let e = ws(&st, if bad.is_empty() { "x" } else { bad }).await;
             match e {
@@ -66,13 +69,16 @@ fn websocket_accepts_only_the_pages_origin() {
             }
         }
         let port = st.addr.port();
+        let mut open = Vec::new();
         for good in [format!("http://127.0.0.1:{port}"), format!("http://localhost:{port}")] {
             let mut s = ws(&st, &good).await.expect(&good);
             assert_eq!(next_json(&mut s).await["t"], "stats");
             // A command from the page reaches the port; a non-command is dropped.
             s.send(Message::Text(r#"{"cmd":"z"}"#.into())).await.unwrap();
             s.send(Message::Text(r#"{"cmd":"d"}"#.into())).await.unwrap();
+            open.push(s);
         }
+        open
     });
     master.set_timeout(Duration::from_millis(200)).unwrap();
     let mut got = Vec::new();
